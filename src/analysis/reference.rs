@@ -1,0 +1,22 @@
+//! Reference data built into the binary (copies of ../shared/reference, sources in each file's
+//! header; a test checks the copies against the originals when those are present).
+
+/// Martin & Moyce 1952, surge front: (T = t·sqrt(2g/a), Z = x/a).
+pub const MARTIN_MOYCE_FRONT_CSV: &str = include_str!("dambreak_martin_moyce_1952_surge_front.csv");
+/// Martin & Moyce 1952, residual column height: (τ = t·sqrt(g/a), H = η/(2a)).
+pub const MARTIN_MOYCE_HEIGHT_CSV: &str =
+    include_str!("dambreak_martin_moyce_1952_column_height.csv");
+
+/// The first two numeric columns of a `#`-commented CSV with one header line.
+pub fn two_columns(csv: &str) -> Vec<(f64, f64)> {
+    csv.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .filter_map(|l| {
+            let mut it = l.split(',');
+            let a = it.next()?.trim().parse().ok()?;
+            let b = it.next()?.trim().parse().ok()?;
+            Some((a, b))
+        })
+        .collect()
+}

@@ -1,0 +1,119 @@
+//! fluid_bench: runs a case and prints its figures as JSON, one object per run and a summary last.
+//! Figures, never pass/fail on time. Progress goes to stderr.
+
+use anyhow::Context;
+use clap::Parser;
+use fluid_node::cases::{self, RunOptions};
+use fluid_node::sim::pressure::Method;
+use serde_json::{json, Value};
+
+#[derive(Parser, Debug)]
+#[command(name = "fluid_bench", about = "fluid-node benchmark cases (JSON on stdout)")]
+struct Args {
+    /// Case name (see --list).
+    case: Option<String>,
+    /// List the cases, one per line: name, then a description.
+    #[arg(long)]
+    list: bool,
+    /// Target fluid particle count (the spacing is scaled to reach it).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Timed steps (default: the case's whole validated duration).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Untimed steps before the timed ones.
+    #[arg(long, default_value_t = 0)]
+    warmup_steps: u64,
+    #[arg(long, value_parser = parse_method)]
+    method: Option<Method>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Runs of the case; the summary gives the median ms_per_step.
+    #[arg(long, default_value_t = 1)]
+    repeat: usize,
+    /// Print JSON (the only output format; accepted for scripts that pass it).
+    #[arg(long)]
+    json: bool,
+    /// A scene override, key=value (dotted scene field, YAML value); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    match s {
+        "pcisph" => Ok(Method::Pcisph),
+        "wcsph" => Ok(Method::Wcsph),
+        _ => Err(format!("unknown method '{s}' (pcisph|wcsph)")),
+    }
+}
+
+/// Peak resident memory of this process, MB (VmHWM).
+fn peak_rss_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    if args.list {
+        for c in cases::CASES {
+            println!("{}\t{}", c.name, c.description);
+        }
+        return Ok(());
+    }
+    let name = args.case.as_deref().context("name a case (fluid_bench --list)")?;
+    let case = cases::find(name)
+        .with_context(|| format!("unknown case '{name}' (fluid_bench --list)"))?;
+    let threads = args.threads.unwrap_or(0);
+    if threads > 0 {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()
+            .context("thread pool")?;
+    }
+    let mut overrides = Vec::new();
+    for s in &args.set {
+        let (k, v) = s
+            .split_once('=')
+            .with_context(|| format!("--set {s}: expected KEY=VALUE"))?;
+        overrides.push((k.to_string(), v.to_string()));
+    }
+    let opts = RunOptions {
+        particles: args.particles,
+        steps: args.steps,
+        warmup_steps: args.warmup_steps,
+        method: args.method,
+        overrides,
+    };
+    let mut medians = Vec::new();
+    for run in 0..args.repeat.max(1) {
+        let mut last_report = std::time::Instant::now();
+        let mut progress = |st: &fluid_node::sim::StepStats, ms: f64| {
+            if last_report.elapsed().as_secs_f64() > 2.0 {
+                eprintln!(
+                    "[{name} run {run}] step {} t = {:.4} s, {:.2} ms/step, {} iterations, compression {:.5}",
+                    st.step, st.time, ms, st.iterations, st.density_error_avg
+                );
+                last_report = std::time::Instant::now();
+            }
+        };
+        let mut out = cases::run(case, &opts, &mut progress)?;
+        out.insert("threads".into(), json!(rayon::current_num_threads()));
+        out.insert("peak_rss_mb".into(), json!(peak_rss_mb()));
+        if let Some(v) = out.get("ms_per_step").and_then(Value::as_f64) {
+            medians.push(v);
+        }
+        println!("{}", Value::Object(out));
+    }
+    medians.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let med = medians.get(medians.len() / 2).copied();
+    println!(
+        "{}",
+        json!({"summary": true, "case": name, "runs": medians.len(), "ms_per_step_median": med,
+               "ms_per_step_runs": medians, "threads": rayon::current_num_threads()})
+    );
+    Ok(())
+}

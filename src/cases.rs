@@ -1,0 +1,229 @@
+//! Benchmark and validation cases: each is a scene file from `config/` (built into the binary)
+//! plus what to measure. `fluid_bench` prints their figures; the tests assert them. A case run
+//! with no options is exactly its validated setup.
+
+use crate::analysis::{dambreak, hydrostatic};
+use crate::scene::{build, Scene};
+use crate::sim::pressure::Method;
+use crate::sim::{StepStats, World};
+use crate::with_world;
+use serde_json::{json, Map, Value};
+use std::time::Instant;
+
+/// What a case measures besides speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measure {
+    Hydrostatic,
+    DamBreak2d,
+    None,
+}
+
+pub struct Case {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub scene: &'static str,
+    pub measure: Measure,
+}
+
+pub const CASES: &[Case] = &[
+    Case {
+        name: "hydrostatic2d",
+        description: "2D tank 30 particles deep, settled: pressure bins and floor force vs rho0*g",
+        scene: include_str!("../config/hydrostatic2d.yaml"),
+        measure: Measure::Hydrostatic,
+    },
+    Case {
+        name: "hydrostatic3d",
+        description: "3D tank 30 particles deep, settled: pressure bins and floor force vs rho0*g",
+        scene: include_str!("../config/hydrostatic3d.yaml"),
+        measure: Measure::Hydrostatic,
+    },
+    Case {
+        name: "dambreak2d",
+        description: "2D dam break, a = 0.146 m, 40 particles across: front and height vs Martin & Moyce 1952",
+        scene: include_str!("../config/dambreak2d.yaml"),
+        measure: Measure::DamBreak2d,
+    },
+    Case {
+        name: "dambreak3d",
+        description: "3D dam break side by side with SPlisHSPlasH: 24,000 fluid particles (--particles 98304 for the large one)",
+        scene: include_str!("../config/dambreak3d.yaml"),
+        measure: Measure::None,
+    },
+];
+
+pub fn find(name: &str) -> Option<&'static Case> {
+    CASES.iter().find(|c| c.name == name)
+}
+
+/// Departures from a case's validated setup.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Target fluid particle count: the spacing is scaled to reach it.
+    pub particles: Option<usize>,
+    /// Timed steps (default: the scene's whole duration).
+    pub steps: Option<u64>,
+    /// Untimed steps before the timed ones.
+    pub warmup_steps: u64,
+    pub method: Option<Method>,
+    /// Further dotted scene overrides (key, YAML value).
+    pub overrides: Vec<(String, String)>,
+}
+
+impl Case {
+    /// The scene with the options applied.
+    pub fn scene(&self, opts: &RunOptions) -> anyhow::Result<Scene> {
+        let file = format!("config/{}.yaml", self.name);
+        let mut overrides = opts.overrides.clone();
+        if let Some(m) = opts.method {
+            overrides.push(("solver.method".into(), m.name().into()));
+        }
+        if let Some(n) = opts.particles {
+            anyhow::ensure!(n > 0, "--particles must be positive");
+            let base = Scene::from_yaml(self.scene, &file, &overrides)?;
+            let count = lattice_count(&base, base.fluid.spacing);
+            let spacing = base.fluid.spacing * (count as f64 / n as f64).powf(1.0 / base.dim as f64);
+            // The lattice count is a step function of the spacing: nudge to hit N when possible.
+            let spacing = [1.0, 1.0 + 1e-6, 1.0 - 1e-6]
+                .iter()
+                .map(|f| spacing * f)
+                .min_by_key(|&s| (lattice_count(&base, s) as i64 - n as i64).abs())
+                .unwrap();
+            overrides.push(("fluid.spacing".into(), format!("{spacing:e}")));
+        }
+        Ok(Scene::from_yaml(self.scene, &file, &overrides)?)
+    }
+}
+
+/// Fluid particles the scene's blocks hold at a given spacing.
+fn lattice_count(scene: &Scene, spacing: f64) -> usize {
+    scene
+        .fluid_blocks
+        .iter()
+        .map(|b| {
+            let (lo, hi) = (scene.vector(&b.min).unwrap(), scene.vector(&b.max).unwrap());
+            lo.iter()
+                .zip(&hi)
+                .map(|(l, h)| ((h - l) / spacing).round().max(1.0) as usize)
+                .product::<usize>()
+        })
+        .sum()
+}
+
+/// Runs a case and returns its JSON fields (the bench adds threads and memory).
+pub fn run(
+    case: &Case,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&StepStats, f64),
+) -> anyhow::Result<Map<String, Value>> {
+    let scene = case.scene(opts)?;
+    let mut world = build(&scene, &format!("config/{}.yaml", case.name))?;
+    with_world!(&mut world, w => run_world(case, &scene, w, opts, progress))
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn run_world<const D: usize>(
+    case: &Case,
+    scene: &Scene,
+    w: &mut World<D>,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&StepStats, f64),
+) -> anyhow::Result<Map<String, Value>> {
+    let duration = scene.time.duration;
+    let total_steps = opts.steps.map(|k| k + opts.warmup_steps);
+    let done = |w: &World<D>| match total_steps {
+        Some(k) => w.steps() >= k,
+        None => w.time() >= duration - 1e-9,
+    };
+    let mut step_ms = Vec::new();
+    let (mut iters, mut err_avg, mut err_max, mut dt_sum, mut timed) = (0.0, 0.0, 0.0, 0.0, 0u64);
+    let mut stage = [0.0f64; 5];
+    let mut samples = vec![dambreak::measure(w)];
+    let mut forces = hydrostatic::ForceAverager::default();
+    let mut max_iteration_hits = 0u64;
+    while !done(w) {
+        let t0 = Instant::now();
+        let st = *w.step()?;
+        let elapsed = t0.elapsed().as_secs_f64() * 1e3;
+        if st.hit_max_iterations {
+            max_iteration_hits += 1;
+        }
+        if w.steps() > opts.warmup_steps {
+            step_ms.push(elapsed);
+            iters += st.iterations as f64;
+            err_avg += st.density_error_avg as f64;
+            err_max += st.density_error_max as f64;
+            dt_sum += st.dt as f64;
+            stage[0] += st.neighbours_ms;
+            stage[1] += st.forces_ms;
+            stage[2] += st.pressure_ms;
+            stage[3] += st.coupling_ms;
+            stage[4] += st.integrate_ms;
+            timed += 1;
+        }
+        match case.measure {
+            Measure::DamBreak2d => samples.push(dambreak::measure(w)),
+            Measure::Hydrostatic if w.time() > duration - 1.0 => forces.add(w),
+            _ => {}
+        }
+        progress(&st, elapsed);
+    }
+    let n = timed.max(1) as f64;
+    let mut out = Map::new();
+    out.insert("case".into(), json!(case.name));
+    out.insert("dim".into(), json!(D));
+    out.insert("method".into(), json!(w.params.method.name()));
+    out.insert("fluid_particles".into(), json!(w.fluid.len()));
+    out.insert("boundary_particles".into(), json!(w.walls.len()));
+    out.insert("spacing".into(), json!(w.params.spacing));
+    out.insert("dt".into(), json!(dt_sum / n));
+    out.insert("steps".into(), json!(timed));
+    out.insert("warmup_steps".into(), json!(opts.warmup_steps));
+    out.insert("sim_time".into(), json!(w.time()));
+    out.insert("ms_per_step".into(), json!(median(&mut step_ms)));
+    out.insert("iterations".into(), json!(iters / n));
+    out.insert("density_error_avg".into(), json!(err_avg / n));
+    out.insert("density_error_max".into(), json!(err_max / n));
+    out.insert("density_error_final".into(), json!(w.last.density_error_avg));
+    out.insert("max_iteration_steps".into(), json!(max_iteration_hits));
+    for (k, name) in ["neighbours", "forces", "pressure", "coupling", "integrate"]
+        .iter()
+        .enumerate()
+    {
+        out.insert(format!("{name}_ms_per_step"), json!(stage[k] / n));
+    }
+    let full = w.time() >= duration - 1e-9;
+    match case.measure {
+        Measure::Hydrostatic if full => {
+            let r = forces.report(w);
+            out.insert("floor_force_error".into(), json!(r.floor_force_error));
+            out.insert("wall_force_error".into(), json!(r.wall_force_error));
+            out.insert("pressure_error".into(), json!(r.pressure_error));
+            out.insert("settled_density_error_avg".into(), json!(r.density_error_avg));
+        }
+        Measure::DamBreak2d if full => {
+            let b = &scene.fluid_blocks[0];
+            let (lo, hi) = (scene.vector(&b.min).unwrap(), scene.vector(&b.max).unwrap());
+            let a = hi[0] - lo[0];
+            let g = w.params.gravity.norm() as f64;
+            let e = dambreak::compare(&samples, a, g, hi[D - 1] - lo[D - 1]);
+            out.insert("front_error".into(), json!(e.front_error));
+            out.insert("height_error".into(), json!(e.height_error));
+            out.insert("delay".into(), json!(e.delay));
+        }
+        _ => {}
+    }
+    Ok(out)
+}

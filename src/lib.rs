@@ -1,0 +1,12 @@
+//! fluid-node: a particle fluid (PCISPH, Solenthaler & Pajarola 2009) for robots to interact with,
+//! after Shao, Zhou, Zhang & Wu, "Synthesizing Solid-induced Turbulence for Particle-based Fluids".
+//!
+//! - [`sim`]: the physics, a library with no ROS and no I/O.
+//! - [`scene`]: scene files → typed, validated configuration → a `World`.
+//! - [`analysis`]: measurements against references (dam break, hydrostatics), shared by the tests
+//!   and `fluid_bench`.
+
+pub mod analysis;
+pub mod cases;
+pub mod scene;
+pub mod sim;

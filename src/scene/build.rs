@@ -1,0 +1,143 @@
+//! Scene → World: derived quantities (h, WCSPH speed of sound, guard speed), the fluid lattice
+//! and the tank walls. The dimension is chosen here, once; everything below is generic over it.
+
+use super::config::{Scene, SceneError};
+use crate::sim::boundary::Boundary;
+use crate::sim::domain::Domain;
+use crate::sim::pressure::pcisph::PcisphParams;
+use crate::sim::world::{World, WorldError, WorldParams};
+use crate::sim::{Real, Vect};
+
+/// A world of either dimension.
+pub enum AnyWorld {
+    D2(Box<World<2>>),
+    D3(Box<World<3>>),
+}
+
+/// Runs `$body` with `$w` bound to the world inside, whatever its dimension.
+#[macro_export]
+macro_rules! with_world {
+    ($any:expr, $w:ident => $body:expr) => {
+        match $any {
+            $crate::scene::AnyWorld::D2($w) => $body,
+            $crate::scene::AnyWorld::D3($w) => $body,
+        }
+    };
+}
+
+/// Builds the world a scene describes; `file` names the scene in errors.
+pub fn build(scene: &Scene, file: &str) -> Result<AnyWorld, SceneError> {
+    Ok(match scene.dim {
+        2 => AnyWorld::D2(Box::new(build_dim::<2>(scene, file)?)),
+        _ => AnyWorld::D3(Box::new(build_dim::<3>(scene, file)?)),
+    })
+}
+
+fn vect<const D: usize>(scene: &Scene, v: &[f64]) -> Vect<D> {
+    let v = scene.vector(v).expect("validated vector");
+    Vect::<D>::from_fn(|k, _| v[k] as Real)
+}
+
+/// The world for a scene, typed by dimension.
+pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, SceneError> {
+    let err = |field: &str, message: String| SceneError {
+        file: file.to_string(),
+        field: field.to_string(),
+        message,
+    };
+    assert_eq!(scene.dim as usize, D, "scene dimension");
+    let r0 = scene.fluid.spacing as Real;
+    let h = scene.support() as Real;
+    let lo = vect::<D>(scene, &scene.tank.min);
+    let hi = vect::<D>(scene, &scene.tank.max);
+    let mut periodic = [false; D];
+    for a in &scene.tank.periodic {
+        periodic[scene.axis_index(a).expect("validated axis")] = true;
+    }
+    let domain = Domain::new(lo, hi, periodic);
+
+    let mut fluid = Vec::new();
+    for b in &scene.fluid_blocks {
+        let bl = vect::<D>(scene, &b.min);
+        let bh = vect::<D>(scene, &b.max);
+        let counts: [usize; D] =
+            std::array::from_fn(|k| ((bh[k] - bl[k]) / r0).round().max(1.0) as usize);
+        let total: usize = counts.iter().product();
+        if total > 50_000_000 {
+            return Err(err(
+                "fluid_blocks",
+                format!("{total} particles: too many for fluid.spacing {r0}"),
+            ));
+        }
+        let mut idx = [0usize; D];
+        'outer: loop {
+            fluid.push(Vect::<D>::from_fn(|k, _| {
+                bl[k] + (idx[k] as Real + 0.5) * r0
+            }));
+            for k in 0..D {
+                idx[k] += 1;
+                if idx[k] < counts[k] {
+                    continue 'outer;
+                }
+                idx[k] = 0;
+            }
+            break;
+        }
+    }
+
+    let g3: Vec<f64> = if scene.gravity.len() == 3 {
+        scene.gravity.clone()
+    } else {
+        vec![scene.gravity[0], 0.0, scene.gravity[1]]
+    };
+    let gravity = vect::<D>(scene, &g3);
+    let gmag = gravity.norm() as f64;
+    let up = D - 1;
+    // Deepest fluid column, for the WCSPH speed of sound.
+    let depth = scene
+        .fluid_blocks
+        .iter()
+        .map(|b| vect::<D>(scene, &b.max)[up] - lo[up])
+        .fold(0.0 as Real, Real::max) as f64;
+    let v_ref = (2.0 * gmag * depth).sqrt().max(1e-3);
+    let speed_of_sound = scene
+        .solver
+        .speed_of_sound
+        .unwrap_or(v_ref / scene.solver.eta.sqrt()) as Real;
+    let tank_height = (hi[up] - lo[up]) as f64;
+    let max_speed = scene
+        .time
+        .max_speed
+        .unwrap_or((10.0 * (2.0 * gmag * tank_height).sqrt()).max(10.0)) as Real;
+
+    let params = WorldParams {
+        spacing: r0,
+        support: h,
+        rest_density: scene.fluid.rest_density as Real,
+        viscosity: scene.fluid.viscosity as Real,
+        xsph: scene.fluid.xsph as Real,
+        method: scene.solver.method,
+        pcisph: PcisphParams {
+            eta: scene.solver.eta as Real,
+            min_iterations: scene.solver.min_iterations,
+            max_iterations: scene.solver.max_iterations,
+            warm_start: scene.solver.warm_start as Real,
+        },
+        speed_of_sound,
+        dt_max: scene.time.dt as Real,
+        cfl: scene.time.cfl.map(|c| c as Real),
+        max_speed,
+        gravity,
+        depth_2d: scene.depth_2d as Real,
+        settle_time: scene.settle.time,
+        settle_damping: scene.settle.damping as Real,
+        wall_forces: true,
+    };
+    // The band of wall particles is one support radius thick.
+    let layers = (h / r0).ceil() as usize;
+    let walls = Boundary::tank(&domain, r0, layers);
+    World::new(params, domain, fluid, walls).map_err(|e| match e {
+        WorldError::NoFluid => err("fluid_blocks", "no fluid particle lies inside the tank".into()),
+        WorldError::Grid(g) => err("tank", g.to_string()),
+    })
+}

@@ -1,0 +1,8 @@
+//! Scenes: YAML files parsed into typed, validated configuration, then built into a `World`.
+//! Raw values (scene file, later command-line overrides) never reach the solver.
+
+pub mod build;
+pub mod config;
+
+pub use build::{build, build_dim as build_dim_pub, AnyWorld};
+pub use config::{Scene, SceneError};

@@ -1,0 +1,335 @@
+//! Boundary particles (Akinci et al. 2012): walls sampled as particles whose volume weights
+//! Ψ_b = ρ0 / Σ_k W_bk correct for uneven sampling, and the forces the fluid puts on them.
+
+use super::domain::Domain;
+use super::fluid::{Fluid, Neighbourhood};
+use super::grid::Grid;
+use super::kernel::CubicSpline;
+use super::neighbours::NeighbourLists;
+use super::reduce;
+use super::{Real, Vect};
+use rayon::prelude::*;
+
+#[derive(Clone, Debug, Default)]
+pub struct Boundary<const D: usize> {
+    pub x: Vec<Vect<D>>,
+    /// Velocity of the wall at each particle, m/s.
+    pub v: Vec<Vect<D>>,
+    /// Ψ_b = ρ0 V_b, kg/m^D.
+    pub psi: Vec<Real>,
+    /// Which group (tank face, later body) each particle belongs to.
+    pub group: Vec<u16>,
+    pub group_names: Vec<String>,
+    /// Force on each particle by the fluid, N (2D: N/m), when coupling forces are computed.
+    pub force: Vec<Vect<D>>,
+    /// Pressure extrapolated from the fluid (Adami et al. 2012), Pa.
+    pub pressure: Vec<Real>,
+}
+
+impl<const D: usize> Boundary<D> {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Walls of a closed box on every non-periodic face of `domain`: `layers` layers of particles
+    /// at spacing ~r0, the first r0/2 beyond the wall's geometric surface, so that fluid at r0/2
+    /// inside it sees the wall where it is. Along periodic axes the walls span the period.
+    pub fn tank(domain: &Domain<D>, r0: Real, layers: usize) -> Self {
+        // Per axis: coordinates and whether each lies in a wall layer (below/above the interior).
+        let mut axes: Vec<Vec<(Real, i8)>> = Vec::with_capacity(D);
+        for k in 0..D {
+            let (lo, hi) = (domain.lo[k], domain.hi[k]);
+            let n = ((hi - lo) / r0).round().max(1.0) as usize;
+            let s = (hi - lo) / n as Real;
+            let mut c: Vec<(Real, i8)> = (0..n)
+                .map(|j| (lo + (j as Real + 0.5) * s, 0))
+                .collect();
+            if !domain.periodic[k] {
+                for l in 0..layers {
+                    let d = (l as Real + 0.5) * r0;
+                    c.push((lo - d, -1));
+                    c.push((hi + d, 1));
+                }
+            }
+            axes.push(c);
+        }
+        let names: Vec<String> = face_names::<D>();
+        let mut b = Boundary {
+            group_names: names,
+            ..Default::default()
+        };
+        let mut idx = [0usize; D];
+        'outer: loop {
+            let mut side = [0i8; D];
+            let mut p = Vect::<D>::zeros();
+            for k in 0..D {
+                let (c, s) = axes[k][idx[k]];
+                p[k] = c;
+                side[k] = s;
+            }
+            if side.iter().any(|&s| s != 0) {
+                // The vertical axis first, so the floor owns its edges and corners.
+                let mut g = 0u16;
+                for k in (0..D).rev() {
+                    if side[k] != 0 {
+                        g = (2 * k + usize::from(side[k] > 0)) as u16;
+                        break;
+                    }
+                }
+                b.x.push(p);
+                b.group.push(g);
+            }
+            for k in 0..D {
+                idx[k] += 1;
+                if idx[k] < axes[k].len() {
+                    continue 'outer;
+                }
+                idx[k] = 0;
+            }
+            break;
+        }
+        let n = b.x.len();
+        b.v = vec![Vect::zeros(); n];
+        b.psi = vec![0.0; n];
+        b.force = vec![Vect::zeros(); n];
+        b.pressure = vec![0.0; n];
+        b
+    }
+
+    /// Appends another boundary's particles as new groups.
+    pub fn append(&mut self, other: Boundary<D>) {
+        let base = self.group_names.len() as u16;
+        self.x.extend(other.x);
+        self.v.extend(other.v);
+        self.psi.extend(other.psi);
+        self.force.extend(other.force);
+        self.pressure.extend(other.pressure);
+        self.group.extend(other.group.into_iter().map(|g| g + base));
+        self.group_names.extend(other.group_names);
+    }
+
+    /// Ψ_b = γ ρ0 / Σ_k W_bk over boundary neighbours k (self included); γ from
+    /// [`band_weight`].
+    pub fn compute_volumes(
+        &mut self,
+        kernel: &CubicSpline<D>,
+        domain: &Domain<D>,
+        rho0: Real,
+        gamma: Real,
+    ) {
+        let h = kernel.h();
+        let mut grid = Grid::new(domain, h, 4.0 * h).expect("grid for boundary volumes");
+        grid.rebuild(&self.x);
+        let mut nl = NeighbourLists::default();
+        nl.build(&self.x, &grid, &self.x, domain, h);
+        let x = &self.x;
+        self.psi.par_iter_mut().enumerate().for_each(|(b, psi)| {
+            let s: Real = nl
+                .of(b)
+                .iter()
+                .map(|&k| kernel.w(domain.delta(&x[b], &x[k as usize]).norm()))
+                .sum();
+            *psi = gamma * rho0 / s;
+        });
+    }
+
+    /// Per-group sums of `force` in f64, deterministic.
+    pub fn group_forces(&self) -> Vec<[f64; D]> {
+        let mut out = vec![[0.0f64; D]; self.group_names.len()];
+        for (g, o) in out.iter_mut().enumerate() {
+            *o = reduce::sum_n(&self.force, |i, f| {
+                if self.group[i] as usize == g {
+                    std::array::from_fn(|d| f[d] as f64)
+                } else {
+                    [0.0; D]
+                }
+            });
+        }
+        out
+    }
+}
+
+/// γ, the factor on Akinci's Ψ that makes a band of `layers` wall layers neutral at rest: a fluid
+/// particle of the rest lattice next to a flat wall then has density exactly ρ0.
+///
+/// Akinci et al. weight a single sampled layer; with the band one support radius thick that the
+/// paper asks for, every layer is still a surface layer to Akinci's sum (it sees no fluid), so
+/// its Ψ over-counts the wall: at h = 2r0 a wall-adjacent particle starts 3% (2D) to 5% (3D)
+/// over-dense. PCISPH then tries to remove that in one step by moving the whole column, builds
+/// pressures many times hydrostatic and blows up (measured). γ is derived, not tuned: the ratio
+/// of the lattice's own contribution to Akinci's, on the rest lattice.
+pub fn band_weight<const D: usize>(kernel: &CubicSpline<D>, r0: Real, layers: usize) -> Real {
+    let h = kernel.h();
+    let n = (h / r0).ceil() as i32 + 1;
+    // Lattice offsets within the support, tangential axes 1..D.
+    let mut tangential: Vec<Vect<D>> = Vec::new();
+    let mut idx = [-n; D];
+    'outer: loop {
+        let mut t = Vect::<D>::zeros();
+        for k in 1..D {
+            t[k] = idx[k] as Real * r0;
+        }
+        if idx[0] == -n {
+            tangential.push(t);
+        }
+        for k in 1..D {
+            idx[k] += 1;
+            if idx[k] <= n {
+                continue 'outer;
+            }
+            idx[k] = -n;
+        }
+        break;
+    }
+    let wall_x = |l: usize| -(l as Real + 0.5) * r0;
+    // Ψ/ρ0 of each layer: 1/Σ over the wall lattice.
+    let vol: Vec<f64> = (0..layers)
+        .map(|l| {
+            let mut s = 0.0f64;
+            for m in 0..layers {
+                for t in &tangential {
+                    let mut d = *t;
+                    d[0] = wall_x(m) - wall_x(l);
+                    s += kernel.w(d.norm()) as f64;
+                }
+            }
+            1.0 / s
+        })
+        .collect();
+    let full: f64 = {
+        let mut s = 0.0f64;
+        for k in -n..=n {
+            for t in &tangential {
+                let mut d = *t;
+                d[0] = k as Real * r0;
+                s += kernel.w(d.norm()) as f64;
+            }
+        }
+        s
+    };
+    let (mut akinci, mut lattice) = (0.0f64, 0.0f64);
+    for (l, v) in vol.iter().enumerate() {
+        for t in &tangential {
+            let mut d = *t;
+            d[0] = 0.5 * r0 - wall_x(l);
+            let w = kernel.w(d.norm()) as f64;
+            akinci += v * w;
+            lattice += w / full;
+        }
+    }
+    (lattice / akinci) as Real
+}
+
+/// Names of the tank faces, indexed 2·axis + (0 = min side, 1 = max side).
+fn face_names<const D: usize>() -> Vec<String> {
+    let axes: &[&str] = if D == 2 { &["x", "z"] } else { &["x", "y", "z"] };
+    let mut v = Vec::new();
+    for a in axes {
+        v.push(format!("wall_{a}_min"));
+        v.push(format!("wall_{a}_max"));
+    }
+    v
+}
+
+/// Terms of the fluid–boundary interaction that both sides of the coupling evaluate, so that the
+/// force on a boundary particle is exactly minus what it does to the fluid.
+pub struct CouplingTerms {
+    /// Viscosity coefficient 2(d+2)μ (Brookshaw/Morris form).
+    pub visc: Real,
+    /// XSPH ε/Δt.
+    pub xsph_over_dt: Real,
+    pub h2_eps: Real,
+}
+
+/// Wall pressure extrapolated from the fluid (Adami, Hu & Adams 2012, eq. 27, for walls at rest):
+/// p_b = (Σ_f p_f W_bf + ρ0 g·Σ_f (x_b − x_f) W_bf) / Σ_f W_bf, clamped at 0 like the fluid's;
+/// 0 where no fluid is near.
+pub fn wall_pressure<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    p: &[Real],
+    gravity: &Vect<D>,
+    rho0: Real,
+    out: &mut [Real],
+) {
+    let k = nb.kernel;
+    let walls = nb.walls;
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(512)
+        .for_each(|(b, pb)| {
+            let xb = &walls.x[b];
+            let (mut sw, mut sp) = (0.0, 0.0);
+            for &f in nb.bf.of(b) {
+                let f = f as usize;
+                let d = nb.domain.delta(xb, &x[f]);
+                let w = k.w(d.norm());
+                sw += w;
+                sp += w * (p[f] + rho0 * gravity.dot(&d));
+            }
+            *pb = if sw > 0.0 { (sp / sw).max(0.0) } else { 0.0 };
+        });
+}
+
+/// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and
+/// `non_pressure_accelerations`): the reaction of the pressure and viscous
+/// accelerations the wall gives each fluid neighbour, times its mass.
+pub fn reaction_forces<const D: usize>(
+    walls: &mut Boundary<D>,
+    fluid: &Fluid<D>,
+    fluid_grid: &Grid<D>,
+    kernel: &CubicSpline<D>,
+    domain: &Domain<D>,
+    t: &CouplingTerms,
+) {
+    let h2 = kernel.h() * kernel.h();
+    let rho0 = fluid.rest_density;
+    let m = fluid.mass;
+    let (x, v, psi, pw) = (&walls.x, &walls.v, &walls.psi, &walls.pressure);
+    walls
+        .force
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(b, f)| {
+            let xb = &x[b];
+            let mut acc = Vect::<D>::zeros();
+            fluid_grid.for_each_adjacent_cell(xb, |cell| {
+                for &i in cell {
+                    let i = i as usize;
+                    let d = domain.delta(&fluid.x[i], xb);
+                    let r2 = d.norm_squared();
+                    if r2 >= h2 {
+                        continue;
+                    }
+                    let r = r2.sqrt();
+                    let grad = kernel.grad(&d, r);
+                    let rho_i = fluid.density[i];
+                    // Acceleration of fluid particle i due to b; the reaction is −m times it.
+                    let mut a = grad * (-psi[b] * (fluid.pressure[i] + pw[b]) / (rho0 * rho0));
+                    let vib = fluid.v[i] - v[b];
+                    a += grad * (t.visc / rho_i * (psi[b] / rho0) * vib.dot(&d) / (r2 + t.h2_eps));
+                    acc -= a * m;
+                }
+            });
+            *f = acc;
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_weight_makes_a_flat_wall_neutral() {
+        let r0 = 0.01;
+        let g2 = band_weight(&CubicSpline::<2>::new(2.0 * r0), r0, 2);
+        let g3 = band_weight(&CubicSpline::<3>::new(2.0 * r0), r0, 2);
+        assert!(g2 > 0.7 && g2 < 1.0, "2D γ = {g2}");
+        assert!(g3 > 0.7 && g3 < 1.0, "3D γ = {g3}");
+    }
+}

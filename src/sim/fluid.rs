@@ -1,0 +1,108 @@
+//! Fluid particle state as flat arrays, one per field, and the summation density (Solenthaler &
+//! Pajarola 2008, the paper's eq. 4 with its typo fixed, plus the wall term of Akinci et al. 2012):
+//! ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
+
+use super::neighbours::NeighbourLists;
+use super::{boundary::Boundary, domain::Domain, kernel::CubicSpline, Real, Vect};
+use rayon::prelude::*;
+
+#[derive(Clone, Debug, Default)]
+pub struct Fluid<const D: usize> {
+    /// Positions, m.
+    pub x: Vec<Vect<D>>,
+    /// Velocities (the PCISPH field U), m/s.
+    pub v: Vec<Vect<D>>,
+    /// Density at the start of the step, kg/m^D.
+    pub density: Vec<Real>,
+    /// Pressure from the last solve, Pa (2D: N/m).
+    pub pressure: Vec<Real>,
+    /// Non-pressure acceleration (gravity, viscosity, XSPH), m/s².
+    pub accel: Vec<Vect<D>>,
+    /// Pressure acceleration, m/s².
+    pub pressure_accel: Vec<Vect<D>>,
+    /// Stable particle identity (index at creation), kept through reordering.
+    pub id: Vec<u32>,
+    /// Mass of every particle, kg (2D: kg/m).
+    pub mass: Real,
+    /// ρ0, kg/m^D.
+    pub rest_density: Real,
+}
+
+impl<const D: usize> Fluid<D> {
+    pub fn new(x: Vec<Vect<D>>, mass: Real, rest_density: Real) -> Self {
+        let n = x.len();
+        Self {
+            v: vec![Vect::zeros(); n],
+            density: vec![rest_density; n],
+            pressure: vec![0.0; n],
+            accel: vec![Vect::zeros(); n],
+            pressure_accel: vec![Vect::zeros(); n],
+            id: (0..n as u32).collect(),
+            x,
+            mass,
+            rest_density,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Reorders every field: new index k holds the particle that was at perm[k].
+    pub fn permute(&mut self, perm: &[u32]) {
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32]) {
+            let out: Vec<T> = perm.par_iter().map(|&i| v[i as usize]).collect();
+            *v = out;
+        }
+        apply(&mut self.x, perm);
+        apply(&mut self.v, perm);
+        apply(&mut self.density, perm);
+        apply(&mut self.pressure, perm);
+        apply(&mut self.accel, perm);
+        apply(&mut self.pressure_accel, perm);
+        apply(&mut self.id, perm);
+    }
+}
+
+/// The neighbourhood of the fluid for one step: kernel, domain, lists and walls.
+pub struct Neighbourhood<'a, const D: usize> {
+    pub kernel: &'a CubicSpline<D>,
+    pub domain: &'a Domain<D>,
+    /// Fluid → fluid lists (self included).
+    pub ff: &'a NeighbourLists,
+    /// Fluid → boundary lists.
+    pub fb: &'a NeighbourLists,
+    /// Boundary → fluid lists.
+    pub bf: &'a NeighbourLists,
+    pub walls: &'a Boundary<D>,
+}
+
+/// Summation density at positions `x` (current or predicted) into `out`.
+pub fn compute_density<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    mass: Real,
+    out: &mut [Real],
+) {
+    let k = nb.kernel;
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, rho)| {
+            let xi = &x[i];
+            let mut sw = 0.0;
+            for &j in nb.ff.of(i) {
+                sw += k.w(nb.domain.delta(xi, &x[j as usize]).norm());
+            }
+            let mut sb = 0.0;
+            for &b in nb.fb.of(i) {
+                let b = b as usize;
+                sb += nb.walls.psi[b] * k.w(nb.domain.delta(xi, &nb.walls.x[b]).norm());
+            }
+            *rho = mass * sw + sb;
+        });
+}

@@ -1,0 +1,278 @@
+//! SPH kernels. The cubic spline (Monaghan 1992, in the support-radius form SPlisHSPlasH uses:
+//! W(r) = 0 for r ≥ h) for density, pressure and viscosity; the Gaussian of the paper's eq. 13 for
+//! the Biot–Savart sum. `D` is the spatial dimension (2: the x–z plane, 3).
+
+use super::{Real, Vect};
+use std::f64::consts::PI;
+
+/// Cubic spline with support radius `h`, normalised for dimension `D`.
+#[derive(Clone, Copy, Debug)]
+pub struct CubicSpline<const D: usize> {
+    h: Real,
+    inv_h: Real,
+    /// Normalisation σ_D / h^D.
+    k: Real,
+    /// 6k: the derivative's factor.
+    l: Real,
+}
+
+impl<const D: usize> CubicSpline<D> {
+    pub fn new(h: Real) -> Self {
+        assert!(D == 2 || D == 3, "kernels are defined for 2D and 3D");
+        let hd = (h as f64).powi(D as i32);
+        let k = if D == 3 {
+            8.0 / (PI * hd)
+        } else {
+            40.0 / (7.0 * PI * hd)
+        };
+        Self {
+            h,
+            inv_h: 1.0 / h,
+            k: k as Real,
+            l: (6.0 * k) as Real,
+        }
+    }
+
+    /// Support radius (m).
+    #[inline(always)]
+    pub fn h(&self) -> Real {
+        self.h
+    }
+
+    /// W(r), r ≥ 0 (1/m^D).
+    #[inline(always)]
+    pub fn w(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q <= 0.5 {
+            let q2 = q * q;
+            self.k * (6.0 * q2 * q - 6.0 * q2 + 1.0)
+        } else if q <= 1.0 {
+            let f = 1.0 - q;
+            self.k * 2.0 * f * f * f
+        } else {
+            0.0
+        }
+    }
+
+    /// W(0): the self contribution to a density sum.
+    #[inline(always)]
+    pub fn w_zero(&self) -> Real {
+        self.k
+    }
+
+    /// dW/dr divided by r, so that ∇W(x) = x · dw_over_r(|x|). Finite at r = 0.
+    #[inline(always)]
+    pub fn dw_over_r(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q <= 0.5 {
+            // dW/dr = l q (3q − 2) / h, and q / r = 1/h.
+            self.l * (3.0 * q - 2.0) * self.inv_h * self.inv_h
+        } else if q <= 1.0 {
+            let f = 1.0 - q;
+            -self.l * f * f * self.inv_h / r
+        } else {
+            0.0
+        }
+    }
+
+    /// ∇W at x = x_i − x_j with r = |x|.
+    #[inline(always)]
+    pub fn grad(&self, x: &Vect<D>, r: Real) -> Vect<D> {
+        x * self.dw_over_r(r)
+    }
+
+    /// The exact Laplacian ∇²W = W'' + (D − 1) W'/r. Negative near r = 0, which is why viscosity
+    /// uses the Brookshaw/Morris form instead; PSE diffusion (eq. 15) uses this one.
+    pub fn laplacian(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        let ih2 = self.inv_h * self.inv_h;
+        let d2 = if q <= 0.5 {
+            self.l * (6.0 * q - 2.0) * ih2
+        } else if q <= 1.0 {
+            2.0 * self.l * (1.0 - q) * ih2
+        } else {
+            return 0.0;
+        };
+        d2 + (D as Real - 1.0) * self.dw_over_r(r)
+    }
+}
+
+/// The Gaussian of eq. 13, W_G(r) = (2πσ²)^(−D/2) exp(−r²/(2σ²)) with σ = h, cut off at `cutoff`.
+#[derive(Clone, Copy, Debug)]
+pub struct Gaussian<const D: usize> {
+    norm: Real,
+    inv_two_sigma2: Real,
+    cutoff2: Real,
+}
+
+impl<const D: usize> Gaussian<D> {
+    pub fn new(sigma: Real, cutoff: Real) -> Self {
+        let s2 = (sigma as f64) * (sigma as f64);
+        Self {
+            norm: (2.0 * PI * s2).powf(-(D as f64) / 2.0) as Real,
+            inv_two_sigma2: (0.5 / s2) as Real,
+            cutoff2: cutoff * cutoff,
+        }
+    }
+
+    /// W_G at squared distance r2; zero at or beyond the cut-off.
+    #[inline(always)]
+    pub fn w_r2(&self, r2: Real) -> Real {
+        if r2 >= self.cutoff2 {
+            0.0
+        } else {
+            self.norm * (-r2 * self.inv_two_sigma2).exp()
+        }
+    }
+
+    /// The untruncated value, for checking the normalisation.
+    pub fn w_untruncated(&self, r: Real) -> Real {
+        self.norm * (-r * r * self.inv_two_sigma2).exp()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sum of W and ∇W over a lattice of spacing `s` around a point offset by `off` (in units of s).
+    fn lattice_sums<const D: usize>(h: Real, s: Real, off: [Real; 3]) -> (f64, [f64; 3]) {
+        let k = CubicSpline::<D>::new(h);
+        let n = (h / s).ceil() as i32 + 1;
+        let (mut sw, mut sg) = (0.0f64, [0.0f64; 3]);
+        let zr = if D == 3 { -n..=n } else { 0..=0 };
+        for a in -n..=n {
+            for b in -n..=n {
+                for c in zr.clone() {
+                    let idx = [a, b, c];
+                    let mut x = Vect::<D>::zeros();
+                    for d in 0..D {
+                        x[d] = (idx[d] as Real + off[d]) * s;
+                    }
+                    let r = x.norm();
+                    sw += k.w(r) as f64;
+                    let g = k.grad(&x, r);
+                    for d in 0..D {
+                        sg[d] += g[d] as f64;
+                    }
+                }
+            }
+        }
+        let vol = (s as f64).powi(D as i32);
+        (sw * vol, sg.map(|g| g * vol))
+    }
+
+    fn check_integrals<const D: usize>() {
+        let h = 1.0;
+        for off in [[0.0, 0.0, 0.0], [0.31, 0.17, 0.43]] {
+            let (w, g) = lattice_sums::<D>(h, 0.01, off);
+            assert!((w - 1.0).abs() < 1e-3, "D={D}: ∫W = {w}");
+            for gd in g {
+                assert!(gd.abs() < 1e-3, "D={D}: ∫∇W = {g:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn cubic_spline_integrates_to_one_2d() {
+        check_integrals::<2>();
+    }
+
+    #[test]
+    fn cubic_spline_integrates_to_one_3d() {
+        check_integrals::<3>();
+    }
+
+    fn check_shape<const D: usize>() {
+        let h = 0.02;
+        let k = CubicSpline::<D>::new(h);
+        let mut prev = k.w(0.0);
+        assert_eq!(prev, k.w_zero());
+        for i in 1..=120 {
+            let r = h * i as Real / 100.0;
+            let w = k.w(r);
+            assert!(w >= 0.0, "W ≥ 0 at r = {r}");
+            assert!(w <= prev + 1e-3 * k.w_zero(), "W non-increasing");
+            prev = w;
+            // Symmetry: W(x) = W(−x), ∇W(x) = −∇W(−x).
+            let mut x = Vect::<D>::zeros();
+            x[0] = r * 0.6;
+            x[D - 1] = r * 0.8;
+            let gp = k.grad(&x, x.norm());
+            let gm = k.grad(&(-x), x.norm());
+            assert!((gp + gm).norm() <= 1e-6 * gp.norm().max(1.0));
+            // The gradient matches a central difference of W.
+            if r < 0.98 * h && r > 0.02 * h {
+                let e = 1e-3 * h;
+                let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
+                let an = k.dw_over_r(r) * r;
+                assert!((fd - an).abs() <= 2e-3 * k.l, "dW/dr at {r}: {fd} vs {an}");
+            }
+        }
+        assert_eq!(k.w(h * 1.0001), 0.0);
+        // Laplacian against a finite difference of the radial form W'' + (D−1)W'/r.
+        for i in 5..95 {
+            let r = h * i as Real / 100.0;
+            let e = 1e-3 * h as f64;
+            let w = |r: f64| k.w(r as Real) as f64;
+            let rd = r as f64;
+            let d2 = (w(rd + e) - 2.0 * w(rd) + w(rd - e)) / (e * e);
+            let d1 = (w(rd + e) - w(rd - e)) / (2.0 * e);
+            let fd = d2 + (D as f64 - 1.0) * d1 / rd;
+            let an = k.laplacian(r) as f64;
+            assert!(
+                (fd - an).abs() <= 0.02 * (k.l as f64 / h as f64),
+                "∇²W at {r}: {fd} vs {an}"
+            );
+        }
+    }
+
+    #[test]
+    fn cubic_spline_shape_and_symmetry_2d() {
+        check_shape::<2>();
+    }
+
+    #[test]
+    fn cubic_spline_shape_and_symmetry_3d() {
+        check_shape::<3>();
+    }
+
+    fn check_gaussian<const D: usize>() {
+        let sigma = 0.5;
+        let g = Gaussian::<D>::new(sigma, 1.0);
+        let expected0 = (2.0 * std::f64::consts::PI * 0.25).powf(-(D as f64) / 2.0);
+        assert!((g.w_untruncated(0.0) as f64 - expected0).abs() < 1e-6 * expected0);
+        let r = 0.3;
+        let e = expected0 * (-(0.09f64) / (2.0 * 0.25)).exp();
+        assert!((g.w_r2(r * r) as f64 - e).abs() < 1e-6 * expected0);
+        assert_eq!(g.w_r2(1.0), 0.0, "cut off at the radius");
+        // Untruncated integral = 1 (lattice sum over ±6σ).
+        let s = 0.02f64;
+        let n = (6.0 * sigma as f64 / s) as i32;
+        let mut sum = 0.0f64;
+        for a in -n..=n {
+            for b in -n..=n {
+                if D == 2 {
+                    let r = ((a * a + b * b) as f64).sqrt() * s;
+                    sum += g.w_untruncated(r as Real) as f64 * s * s;
+                } else {
+                    for c in -n..=n {
+                        let r = ((a * a + b * b + c * c) as f64).sqrt() * s;
+                        sum += g.w_untruncated(r as Real) as f64 * s * s * s;
+                    }
+                }
+            }
+        }
+        assert!((sum - 1.0).abs() < 1e-4, "D={D}: ∫W_G = {sum}");
+    }
+
+    #[test]
+    fn gaussian_matches_formula_and_integrates_to_one_2d() {
+        check_gaussian::<2>();
+    }
+
+    #[test]
+    fn gaussian_matches_formula_and_integrates_to_one_3d() {
+        check_gaussian::<3>();
+    }
+}

@@ -1,0 +1,22 @@
+//! The physics: a library with no ROS, no files and no clocks in it. `World::step` reads as the
+//! paper's pipeline (Shao et al., Fig. 2); each stage lives in a file named for it.
+
+pub mod boundary;
+pub mod domain;
+pub mod fluid;
+pub mod grid;
+pub mod kernel;
+pub mod neighbours;
+pub mod pressure;
+pub mod reduce;
+pub mod timestep;
+pub mod viscosity;
+pub mod world;
+
+/// Floating-point type of particle state. f32 halves memory traffic, which bounds SPH speed;
+/// reductions (sums over particles) accumulate in f64.
+pub type Real = f32;
+/// A point or vector in the simulated space: (x, z) in 2D, (x, y, z) in 3D.
+pub type Vect<const D: usize> = nalgebra::SVector<Real, D>;
+
+pub use world::{StepStats, World};

@@ -1,0 +1,196 @@
+//! Compact neighbour lists, rebuilt each step from the grid: for each query particle the indices
+//! of the target particles within the support radius h, in a fixed order. Lists are stored per
+//! chunk of particles so that rayon threads fill them without sharing a buffer, and the buffers
+//! are kept between steps (no allocation once warmed up).
+
+use super::domain::Domain;
+use super::grid::Grid;
+use super::{Real, Vect};
+use rayon::prelude::*;
+
+/// Particles per list chunk (the unit of parallel work for list building).
+const CHUNK: usize = 256;
+
+#[derive(Default, Clone, Debug)]
+pub struct NeighbourLists {
+    chunks: Vec<Vec<u32>>,
+    ranges: Vec<(u32, u32)>,
+}
+
+impl NeighbourLists {
+    /// For each `queries[i]`, the `targets` (indexed as in `grid`) within `h`, self included when
+    /// queries and targets are the same set.
+    pub fn build<const D: usize>(
+        &mut self,
+        queries: &[Vect<D>],
+        grid: &Grid<D>,
+        targets: &[Vect<D>],
+        domain: &Domain<D>,
+        h: Real,
+    ) {
+        let n = queries.len();
+        let nchunks = n.div_ceil(CHUNK);
+        self.chunks.resize_with(nchunks, Vec::new);
+        self.ranges.resize(n, (0, 0));
+        let h2 = h * h;
+        self.chunks
+            .par_iter_mut()
+            .zip(self.ranges.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (buf, ranges))| {
+                buf.clear();
+                for (k, range) in ranges.iter_mut().enumerate() {
+                    let xi = &queries[c * CHUNK + k];
+                    let start = buf.len() as u32;
+                    grid.for_each_adjacent_cell(xi, |cell| {
+                        for &j in cell {
+                            let d = domain.delta(xi, &targets[j as usize]);
+                            if d.norm_squared() < h2 {
+                                buf.push(j);
+                            }
+                        }
+                    });
+                    *range = (start, buf.len() as u32);
+                }
+            });
+    }
+
+    /// Neighbours of query particle i.
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        let (s, e) = self.ranges[i];
+        &self.chunks[i / CHUNK][s as usize..e as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.ranges.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// Total number of pairs.
+    pub fn pairs(&self) -> usize {
+        self.chunks.iter().map(|c| c.len()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> Real {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 40) as f64 / (1u64 << 24) as f64) as Real
+        }
+    }
+
+    fn brute<const D: usize>(q: &Vect<D>, t: &[Vect<D>], dom: &Domain<D>, h: Real) -> Vec<u32> {
+        let mut v: Vec<u32> = (0..t.len() as u32)
+            .filter(|&j| dom.delta(q, &t[j as usize]).norm_squared() < h * h)
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn check<const D: usize>(pts: &[Vect<D>], dom: &Domain<D>, h: Real) {
+        let mut g = Grid::new(dom, h, 2.0 * h).unwrap();
+        g.rebuild(pts);
+        let mut nl = NeighbourLists::default();
+        nl.build(pts, &g, pts, dom, h);
+        for (i, p) in pts.iter().enumerate() {
+            let mut got = nl.of(i).to_vec();
+            got.sort();
+            assert_eq!(got, brute(p, pts, dom, h), "particle {i} at {p:?}");
+        }
+    }
+
+    fn random<const D: usize>(n: usize, lo: Real, hi: Real, seed: u64) -> Vec<Vect<D>> {
+        let mut r = Lcg(seed);
+        (0..n)
+            .map(|_| Vect::<D>::from_fn(|_, _| lo + (hi - lo) * r.next()))
+            .collect()
+    }
+
+    #[test]
+    fn random_sets_match_brute_force() {
+        let h = 0.1;
+        let d2 = Domain::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), [false; 2]);
+        check(&random::<2>(800, 0.0, 1.0, 1), &d2, h);
+        let d3 = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(1.0), [false; 3]);
+        check(&random::<3>(1500, 0.0, 1.0, 2), &d3, h);
+        // Some outside the domain, beyond the margin: clamped into edge cells, still found.
+        check(&random::<3>(800, -0.5, 1.5, 3), &d3, h);
+    }
+
+    #[test]
+    fn particles_on_cell_borders() {
+        // A lattice whose spacing equals the cell size puts every particle on a cell face.
+        let h = 0.1;
+        let dom = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(1.0), [false; 3]);
+        let mut pts = Vec::new();
+        for a in 0..10 {
+            for b in 0..10 {
+                for c in 0..10 {
+                    pts.push(Vect::<3>::new(a as Real, b as Real, c as Real) * 0.05);
+                }
+            }
+        }
+        check(&pts, &dom, h);
+        check(&pts, &dom, 0.05 + 1e-4);
+    }
+
+    #[test]
+    fn across_a_periodic_seam() {
+        let h = 0.1;
+        let dom = Domain::new(Vect::<2>::zeros(), Vect::<2>::new(1.0, 0.5), [true, false]);
+        let mut pts = random::<2>(600, 0.0, 0.5, 4);
+        for p in pts.iter_mut() {
+            p[0] *= 2.0;
+            p[0] = p[0].min(0.99999);
+        }
+        pts.push(Vect::<2>::new(0.0, 0.25));
+        pts.push(Vect::<2>::new(0.999, 0.25));
+        check(&pts, &dom, h);
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&pts);
+        let mut nl = NeighbourLists::default();
+        nl.build(&pts, &g, &pts, &dom, h);
+        let n = pts.len();
+        assert!(nl.of(n - 2).contains(&((n - 1) as u32)), "seam pair found");
+        let dom3 = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(0.4), [true, true, true]);
+        check(&random::<3>(900, 0.0, 0.3999, 5), &dom3, h);
+    }
+
+    #[test]
+    fn empty_regions_and_empty_sets() {
+        let h = 0.1;
+        let dom = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(2.0), [false; 3]);
+        // Two distant clusters with nothing between them.
+        let mut pts = random::<3>(300, 0.0, 0.3, 6);
+        pts.extend(random::<3>(300, 1.6, 1.9, 7));
+        check(&pts, &dom, h);
+        check::<3>(&[], &dom, h);
+        // Queries against an empty target set.
+        let g = {
+            let mut g = Grid::new(&dom, h, 0.0).unwrap();
+            g.rebuild(&[]);
+            g
+        };
+        let mut nl = NeighbourLists::default();
+        nl.build(&pts, &g, &[], &dom, h);
+        assert!((0..pts.len()).all(|i| nl.of(i).is_empty()));
+    }
+
+    #[test]
+    fn short_period_is_an_error() {
+        let dom = Domain::new(Vect::<2>::zeros(), Vect::<2>::new(0.25, 1.0), [true, false]);
+        assert!(Grid::new(&dom, 0.1, 0.0).is_err());
+    }
+}

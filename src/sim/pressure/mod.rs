@@ -1,0 +1,76 @@
+//! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice) and WCSPH (Becker &
+//! Teschner 2007, the baseline of the stability study), sharing the pressure force.
+
+pub mod pcisph;
+pub mod wcsph;
+
+use super::fluid::Neighbourhood;
+use super::{Real, Vect};
+use rayon::prelude::*;
+
+/// Which pressure solver a scene uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    Pcisph,
+    Wcsph,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Pcisph => "pcisph",
+            Method::Wcsph => "wcsph",
+        }
+    }
+}
+
+/// Symmetric pressure acceleration at the current positions `x`:
+/// a_i = −Σ_j m (p_i + p_j)/ρ0² ∇W_ij − Σ_b Ψ_b (p_i + p_b)/ρ0² ∇W_ib.
+///
+/// This is the paper's eq. 5 with ρ_i ≈ ρ_j ≈ ρ0 (as SPlisHSPlasH evaluates it) and without its
+/// factor ½: eq. 5 as printed gives −∇p/(2ρ), so its p would be twice the thermodynamic pressure
+/// (and its PCISPH δ twice ours). We keep p physical so that pressures and wall forces read
+/// directly: this is Solenthaler's p/ρ² form.
+///
+/// Walls enter the same symmetric form with Akinci's volumes Ψ_b and a wall pressure p_b
+/// extrapolated from the fluid (Adami, Hu & Adams 2012; see `boundary::wall_pressure`).
+/// Akinci's own term, −Ψ_b p_i/ρ0² ∇W, makes a wall resist half as hard as fluid at the same
+/// pressure: measured +58% pressure in the bottom layer of a settled tank and a dam-break column
+/// draining 15–20% slow. Mirroring p_b = p_i into both halves fixes those but ties each
+/// particle to its own pressure twice over, and a settled tank shook itself apart at Δt = 2 ms.
+pub fn pressure_accelerations<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    p: &[Real],
+    p_wall: &[Real],
+    mass: Real,
+    rho0: Real,
+    out: &mut [Vect<D>],
+) {
+    let k = nb.kernel;
+    let inv_rho02 = 1.0 / (rho0 * rho0);
+    let walls = nb.walls;
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, ai)| {
+            let xi = &x[i];
+            let pi = p[i];
+            let mut a = Vect::<D>::zeros();
+            for &j in nb.ff.of(i) {
+                let j = j as usize;
+                let d = nb.domain.delta(xi, &x[j]);
+                // r = 0 only for j = i, where the gradient factor times d is 0.
+                let r = d.norm();
+                a += d * ((pi + p[j]) * k.dw_over_r(r));
+            }
+            let mut ab = Vect::<D>::zeros();
+            for &b in nb.fb.of(i) {
+                let b = b as usize;
+                let d = nb.domain.delta(xi, &walls.x[b]);
+                ab += d * (walls.psi[b] * (pi + p_wall[b]) * k.dw_over_r(d.norm()));
+            }
+            *ai = -(a * mass + ab) * inv_rho02;
+        });
+}

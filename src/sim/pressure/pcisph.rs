@@ -1,0 +1,183 @@
+//! PCISPH (Solenthaler & Pajarola 2009): predict positions with the current pressure force,
+//! measure the predicted density error, raise pressure by δ·ρ_err (eq. 7), repeat.
+
+use super::super::boundary::wall_pressure;
+use super::super::fluid::{compute_density, Fluid, Neighbourhood};
+use super::super::kernel::CubicSpline;
+use super::super::{reduce, Real, Vect};
+use super::pressure_accelerations;
+use rayon::prelude::*;
+
+/// Convergence settings.
+#[derive(Clone, Copy, Debug)]
+pub struct PcisphParams {
+    /// Allowed mean compression, a fraction (0.001 = 0.1%).
+    pub eta: Real,
+    pub min_iterations: usize,
+    pub max_iterations: usize,
+    /// Fraction of the last step's pressure to start from (0 = the published algorithm).
+    pub warm_start: Real,
+}
+
+/// Per-particle scratch of the solver (kept apart from the step logic, reused every step).
+#[derive(Default, Debug)]
+pub struct Pcisph<const D: usize> {
+    x_pred: Vec<Vect<D>>,
+    rho_pred: Vec<Real>,
+    /// Σ_j |∇W_ij|² of a particle with a full lattice neighbourhood (j ≠ i).
+    grad_sq_sum: Real,
+    /// The last solve hit the iteration limit: its pressure is no guess to start from.
+    last_failed: bool,
+}
+
+/// What one solve did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SolveReport {
+    pub iterations: usize,
+    /// Mean compression of the last prediction, a fraction.
+    pub predicted_error: Real,
+    pub hit_max_iterations: bool,
+}
+
+impl<const D: usize> Pcisph<D> {
+    pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
+        Self {
+            grad_sq_sum: lattice_grad_sq_sum(kernel, spacing),
+            ..Default::default()
+        }
+    }
+
+    /// δ for time step dt. Our force a = −m(p_i+p_j)/ρ0² ∇W is Solenthaler's p/ρ² form, so
+    /// β = 2(Δt m/ρ0)² and δ = 1/(β (|Σ∇W|² + Σ|∇W|²)); on the lattice Σ∇W = 0.
+    /// (Eq. 5's (p_i+p_j)/2 form would need twice this δ.)
+    pub fn delta(&self, mass: Real, rho0: Real, dt: Real) -> Real {
+        let beta = 2.0 * (dt * mass / rho0).powi(2);
+        1.0 / (beta * self.grad_sq_sum)
+    }
+
+    pub fn solve(
+        &mut self,
+        nb: &Neighbourhood<D>,
+        fluid: &mut Fluid<D>,
+        p_wall: &mut [Real],
+        gravity: &Vect<D>,
+        dt: Real,
+        params: &PcisphParams,
+    ) -> SolveReport {
+        let n = fluid.len();
+        self.x_pred.resize(n, Vect::zeros());
+        self.rho_pred.resize(n, 0.0);
+        let (mass, rho0) = (fluid.mass, fluid.rest_density);
+        let delta = self.delta(mass, rho0, dt);
+        // Solenthaler & Pajarola start from p = 0. A warm start (a fraction of the last step's
+        // pressure) saves the iterations that rebuild hydrostatic pressure from nothing, but a
+        // full warm start carries the pressure modes that change no density from step to step,
+        // and they grow into particle noise near walls (measured: 0.5 m/s in a settled tank at
+        // warm_start 1, 0.02 m/s at 0 and 0.5). After a solve that hit the iteration limit its
+        // pressure is no guess to start from.
+        let warm = if self.last_failed { 0.0 } else { params.warm_start };
+        if warm == 0.0 {
+            fluid.pressure.par_iter_mut().for_each(|p| *p = 0.0);
+            fluid
+                .pressure_accel
+                .par_iter_mut()
+                .for_each(|a| *a = Vect::zeros());
+        } else if warm != 1.0 {
+            // The first prediction's force is a guess; scaling the last one is a cheap one.
+            fluid.pressure.par_iter_mut().for_each(|p| *p *= warm);
+            fluid.pressure_accel.par_iter_mut().for_each(|a| *a *= warm);
+        }
+        let mut report = SolveReport::default();
+        loop {
+            // Predict positions with the current pressure force.
+            {
+                let (x, v, a, ap) = (&fluid.x, &fluid.v, &fluid.accel, &fluid.pressure_accel);
+                self.x_pred
+                    .par_iter_mut()
+                    .enumerate()
+                    .with_min_len(1024)
+                    .for_each(|(i, xp)| {
+                        let vp = v[i] + (a[i] + ap[i]) * dt;
+                        let mut y = x[i] + vp * dt;
+                        // Predicted positions stay unwrapped: deltas use the minimum image.
+                        if !y[0].is_finite() {
+                            y = x[i];
+                        }
+                        *xp = y;
+                    });
+            }
+            compute_density(nb, &self.x_pred, mass, &mut self.rho_pred);
+            // Eq. 7, p += δ ρ_err, with the pressure clamped at 0 (no tension: under-dense
+            // free-surface particles must not pull). The error itself is not clamped, so that
+            // a warm-started pressure that is too high can come down.
+            let rho_pred = &self.rho_pred;
+            fluid
+                .pressure
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(i, p)| *p = (*p + delta * (rho_pred[i] - rho0)).max(0.0));
+            let err = reduce::sum(rho_pred, |_, &r| ((r - rho0).max(0.0)) as f64)
+                / (n.max(1) as f64 * rho0 as f64);
+            wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
+            pressure_accelerations(
+                nb,
+                &fluid.x,
+                &fluid.pressure,
+                p_wall,
+                mass,
+                rho0,
+                &mut fluid.pressure_accel,
+            );
+            report.iterations += 1;
+            report.predicted_error = err as Real;
+            let converged = err <= params.eta as f64;
+            if (converged && report.iterations >= params.min_iterations)
+                || report.iterations >= params.max_iterations
+            {
+                report.hit_max_iterations = !converged;
+                self.last_failed = !converged;
+                break;
+            }
+        }
+        report
+    }
+}
+
+/// Σ_{j≠i} |∇W_ij|² over a square (2D) or cubic (3D) lattice of the given spacing.
+pub fn lattice_grad_sq_sum<const D: usize>(kernel: &CubicSpline<D>, spacing: Real) -> Real {
+    lattice_sum(kernel, spacing, |x, r| kernel.grad(x, r).norm_squared() as f64, true) as Real
+}
+
+/// Σ_j W_ij over the lattice, self included: the particle mass that makes lattice density ρ0 is
+/// ρ0 / this.
+pub fn lattice_w_sum<const D: usize>(kernel: &CubicSpline<D>, spacing: Real) -> Real {
+    lattice_sum(kernel, spacing, |_, r| kernel.w(r) as f64, false) as Real
+}
+
+fn lattice_sum<const D: usize>(
+    kernel: &CubicSpline<D>,
+    spacing: Real,
+    f: impl Fn(&Vect<D>, Real) -> f64,
+    skip_self: bool,
+) -> f64 {
+    let n = (kernel.h() / spacing).ceil() as i32 + 1;
+    let mut s = 0.0;
+    let mut idx = [-n; D];
+    'outer: loop {
+        let x = Vect::<D>::from_fn(|k, _| idx[k] as Real * spacing);
+        let r = x.norm();
+        if r < kernel.h() && !(skip_self && idx.iter().all(|&c| c == 0)) {
+            s += f(&x, r);
+        }
+        for k in 0..D {
+            idx[k] += 1;
+            if idx[k] <= n {
+                continue 'outer;
+            }
+            idx[k] = -n;
+        }
+        break;
+    }
+    s
+}

@@ -1,0 +1,389 @@
+//! The world and its time step. `step` runs the paper's pipeline (Fig. 2) in order; each stage is
+//! a call into the file named for it. Stages a scene does not use cost nothing.
+
+use super::boundary::{band_weight, reaction_forces, Boundary};
+use super::domain::Domain;
+use super::fluid::{compute_density, Fluid, Neighbourhood};
+use super::grid::{Grid, GridError};
+use super::kernel::CubicSpline;
+use super::neighbours::NeighbourLists;
+use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
+use super::pressure::{wcsph, Method};
+use super::timestep::{cfl_dt, GuardError};
+use super::viscosity::{coupling_terms, non_pressure_accelerations};
+use super::{reduce, Real, Vect};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Everything the physics needs, typed and validated (built by `scene` from a scene file).
+#[derive(Clone, Debug)]
+pub struct WorldParams<const D: usize> {
+    /// Particle spacing r0, m.
+    pub spacing: Real,
+    /// Support radius h, m.
+    pub support: Real,
+    /// ρ0, kg/m^D.
+    pub rest_density: Real,
+    /// Dynamic viscosity μ, Pa·s.
+    pub viscosity: Real,
+    /// XSPH ε (0 = off).
+    pub xsph: Real,
+    pub method: Method,
+    pub pcisph: PcisphParams,
+    /// WCSPH speed of sound, m/s.
+    pub speed_of_sound: Real,
+    /// Largest (or fixed) Δt, s.
+    pub dt_max: Real,
+    /// CFL number λ: Δt ≤ λ h / v_max.
+    pub cfl: Option<Real>,
+    /// Guard: speeds above this stop the run, m/s.
+    pub max_speed: Real,
+    pub gravity: Vect<D>,
+    /// 2D: forces are per unit depth times this, m.
+    pub depth_2d: Real,
+    /// Velocities are damped at rate `settle_damping` (1/s) while t < `settle_time` (s).
+    pub settle_time: f64,
+    pub settle_damping: Real,
+    /// Compute the force on every boundary particle each step (for walls' and bodies' wrenches).
+    pub wall_forces: bool,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepStats {
+    pub step: u64,
+    /// Time at the end of the step, s.
+    pub time: f64,
+    pub dt: Real,
+    pub iterations: usize,
+    /// PCISPH: mean compression of the last prediction.
+    pub predicted_error: Real,
+    pub hit_max_iterations: bool,
+    /// Mean compression at the start of the step, mean of max(ρ − ρ0, 0)/ρ0.
+    pub density_error_avg: Real,
+    /// Worst particle's (ρ − ρ0)/ρ0 at the start of the step.
+    pub density_error_max: Real,
+    pub max_speed: Real,
+    /// Wall time of the stages, ms.
+    pub neighbours_ms: f64,
+    pub forces_ms: f64,
+    pub pressure_ms: f64,
+    pub coupling_ms: f64,
+    pub integrate_ms: f64,
+}
+
+/// Why a world cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error("no fluid particles remain inside the tank")]
+    NoFluid,
+}
+
+pub struct World<const D: usize> {
+    pub params: WorldParams<D>,
+    pub kernel: CubicSpline<D>,
+    pub domain: Domain<D>,
+    pub fluid: Fluid<D>,
+    pub walls: Boundary<D>,
+    fluid_grid: Grid<D>,
+    wall_grid: Grid<D>,
+    ff: NeighbourLists,
+    fb: NeighbourLists,
+    bf: NeighbourLists,
+    /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
+    /// while reading the walls).
+    wall_pressure: Vec<Real>,
+    pcisph: Pcisph<D>,
+    time: f64,
+    steps: u64,
+    last_max_speed: Real,
+    /// Fluid particles removed at build time because they lay inside a wall.
+    pub removed_at_spawn: usize,
+    pub last: StepStats,
+}
+
+/// Steps between Morton reorderings of the fluid arrays.
+const REORDER_EVERY: u64 = 25;
+
+impl<const D: usize> World<D> {
+    pub fn new(
+        params: WorldParams<D>,
+        domain: Domain<D>,
+        fluid_positions: Vec<Vect<D>>,
+        mut walls: Boundary<D>,
+    ) -> Result<Self, WorldError> {
+        let kernel = CubicSpline::<D>::new(params.support);
+        let h = params.support;
+        // Fluid spawned inside a wall (outside the tank's inner faces) is removed.
+        let total = fluid_positions.len();
+        let inside: Vec<Vect<D>> = fluid_positions
+            .into_iter()
+            .filter(|p| {
+                (0..D).all(|k| domain.periodic[k] || (p[k] > domain.lo[k] && p[k] < domain.hi[k]))
+            })
+            .map(|mut p| {
+                domain.wrap(&mut p);
+                p
+            })
+            .collect();
+        if inside.is_empty() {
+            return Err(WorldError::NoFluid);
+        }
+        let removed = total - inside.len();
+        // Mass so that a full lattice neighbourhood has exactly ρ0.
+        let mass = params.rest_density / lattice_w_sum(&kernel, params.spacing);
+        let layers = (h / params.spacing).ceil() as usize;
+        let gamma = band_weight(&kernel, params.spacing, layers);
+        walls.compute_volumes(&kernel, &domain, params.rest_density, gamma);
+        let margin = 4.0 * h;
+        let fluid_grid = Grid::new(&domain, h, margin)?;
+        let mut wall_grid = Grid::new(&domain, h, margin)?;
+        wall_grid.rebuild(&walls.x);
+        let fluid = Fluid::new(inside, mass, params.rest_density);
+        Ok(Self {
+            pcisph: Pcisph::new(&kernel, params.spacing),
+            params,
+            kernel,
+            domain,
+            fluid,
+            walls,
+            fluid_grid,
+            wall_grid,
+            ff: NeighbourLists::default(),
+            fb: NeighbourLists::default(),
+            bf: NeighbourLists::default(),
+            wall_pressure: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            last_max_speed: 0.0,
+            removed_at_spawn: removed,
+            last: StepStats::default(),
+        })
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Fluid neighbours of particle i (itself included) within h, from the last step's lists.
+    pub fn fluid_neighbour_count(&self, i: usize) -> usize {
+        if i < self.ff.len() {
+            self.ff.of(i).len()
+        } else {
+            0
+        }
+    }
+
+    /// The Δt the next step will take.
+    pub fn next_dt(&self) -> Real {
+        let c = match self.params.method {
+            Method::Wcsph => self.params.speed_of_sound,
+            Method::Pcisph => 0.0,
+        };
+        cfl_dt(
+            self.params.dt_max,
+            self.params.cfl,
+            self.params.support,
+            self.last_max_speed,
+            c,
+        )
+    }
+
+    /// Force by the fluid on each wall group (tank face), N; in 2D per unit depth × `depth_2d`.
+    /// Valid when `wall_forces` is on; from the last step.
+    pub fn wall_group_forces(&self) -> Vec<[f64; D]> {
+        let s = if D == 2 { self.params.depth_2d as f64 } else { 1.0 };
+        self.walls
+            .group_forces()
+            .into_iter()
+            .map(|f| f.map(|c| c * s))
+            .collect()
+    }
+
+    /// Total fluid mass, kg (2D: × depth_2d).
+    pub fn fluid_mass(&self) -> f64 {
+        let s = if D == 2 { self.params.depth_2d as f64 } else { 1.0 };
+        self.fluid.mass as f64 * self.fluid.len() as f64 * s
+    }
+
+    /// One time step of the pipeline.
+    pub fn step(&mut self) -> Result<&StepStats, GuardError> {
+        let dt = self.next_dt();
+        let mut st = StepStats {
+            step: self.steps,
+            dt,
+            ..Default::default()
+        };
+
+        // Neighbourhoods (and, every few steps, a memory reorder along a Morton curve).
+        let t0 = Instant::now();
+        if self.steps % REORDER_EVERY == 0 {
+            let perm = self.fluid_grid.morton_permutation(&self.fluid.x);
+            self.fluid.permute(&perm);
+        }
+        self.fluid_grid.rebuild(&self.fluid.x);
+        let h = self.params.support;
+        self.ff.build(
+            &self.fluid.x,
+            &self.fluid_grid,
+            &self.fluid.x,
+            &self.domain,
+            h,
+        );
+        self.fb
+            .build(&self.fluid.x, &self.wall_grid, &self.walls.x, &self.domain, h);
+        self.bf
+            .build(&self.walls.x, &self.fluid_grid, &self.fluid.x, &self.domain, h);
+        self.wall_pressure.resize(self.walls.len(), 0.0);
+        st.neighbours_ms = ms(t0);
+
+        // 1. Fluid: density, non-pressure forces, pressure solve.
+        let t0 = Instant::now();
+        let nb = Neighbourhood {
+            kernel: &self.kernel,
+            domain: &self.domain,
+            ff: &self.ff,
+            fb: &self.fb,
+            bf: &self.bf,
+            walls: &self.walls,
+        };
+        let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
+        compute_density(&nb, &self.fluid.x, mass, &mut self.fluid.density);
+        let n = self.fluid.len();
+        st.density_error_avg = (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
+            / (n as f64 * rho0 as f64)) as Real;
+        st.density_error_max =
+            (reduce::max(&self.fluid.density, |_, &r| r as f64) / rho0 as f64 - 1.0) as Real;
+        let terms = coupling_terms::<D>(self.params.viscosity, self.params.xsph, h, dt);
+        non_pressure_accelerations(
+            &nb,
+            &self.fluid.x,
+            &self.fluid.v,
+            &self.fluid.density,
+            mass,
+            rho0,
+            self.params.gravity,
+            &terms,
+            &mut self.fluid.accel,
+        );
+        st.forces_ms = ms(t0);
+
+        let t0 = Instant::now();
+        let report = match self.params.method {
+            Method::Pcisph => self.pcisph.solve(
+                &nb,
+                &mut self.fluid,
+                &mut self.wall_pressure,
+                &self.params.gravity,
+                dt,
+                &self.params.pcisph,
+            ),
+            Method::Wcsph => {
+                wcsph::solve(
+                    &nb,
+                    &mut self.fluid,
+                    &mut self.wall_pressure,
+                    &self.params.gravity,
+                    self.params.speed_of_sound,
+                );
+                SolveReport {
+                    iterations: 1,
+                    ..Default::default()
+                }
+            }
+        };
+        st.iterations = report.iterations;
+        st.predicted_error = report.predicted_error;
+        st.hit_max_iterations = report.hit_max_iterations;
+        st.pressure_ms = ms(t0);
+
+        // 2. Coupling: forces back onto the walls (and, later, bodies).
+        let t0 = Instant::now();
+        if self.params.wall_forces {
+            self.walls.pressure.copy_from_slice(&self.wall_pressure);
+            reaction_forces(
+                &mut self.walls,
+                &self.fluid,
+                &self.fluid_grid,
+                &self.kernel,
+                &self.domain,
+                &terms,
+            );
+        }
+        st.coupling_ms = ms(t0);
+
+        // 7. Velocities and positions (symplectic Euler).
+        let t0 = Instant::now();
+        let damp = if self.time < self.params.settle_time {
+            (-self.params.settle_damping * dt).exp()
+        } else {
+            1.0
+        };
+        {
+            let f = &mut self.fluid;
+            let domain = &self.domain;
+            f.v.par_iter_mut()
+                .zip(f.x.par_iter_mut())
+                .zip(f.accel.par_iter().zip(f.pressure_accel.par_iter()))
+                .with_min_len(1024)
+                .for_each(|((v, x), (a, ap))| {
+                    *v = (*v + (a + ap) * dt) * damp;
+                    *x += *v * dt;
+                    domain.wrap(x);
+                });
+        }
+        let vmax2 = reduce::max(&self.fluid.v, |_, v| {
+            let s = v.norm_squared() as f64;
+            if s.is_finite() {
+                s
+            } else {
+                f64::INFINITY
+            }
+        });
+        let finite = reduce::max(&self.fluid.x, |_, x| {
+            if x.iter().all(|c| c.is_finite()) {
+                0.0
+            } else {
+                1.0
+            }
+        }) == 0.0;
+        st.max_speed = vmax2.sqrt() as Real;
+        st.integrate_ms = ms(t0);
+
+        self.time += dt as f64;
+        self.steps += 1;
+        self.last_max_speed = st.max_speed;
+        st.time = self.time;
+        self.last = st;
+        if !finite || !vmax2.is_finite() {
+            return Err(self.guard("non-finite position or velocity".into()));
+        }
+        if st.max_speed > self.params.max_speed {
+            return Err(self.guard(format!(
+                "speed {:.3} m/s exceeds the limit {:.3} m/s",
+                st.max_speed, self.params.max_speed
+            )));
+        }
+        Ok(&self.last)
+    }
+
+    fn guard(&self, reason: String) -> GuardError {
+        GuardError {
+            step: self.steps,
+            time: self.time,
+            particles: self.fluid.len(),
+            reason,
+        }
+    }
+}
+
+fn ms(t0: Instant) -> f64 {
+    t0.elapsed().as_secs_f64() * 1e3
+}
