@@ -12,6 +12,7 @@ solver:
   eta: 0.001
   min_iterations: 3
   max_iterations: 100
+  warm_start: 0.5
 time:
   dt: 0.002
   cfl: 0.4
@@ -20,6 +21,7 @@ gravity: [0, 0, -9.81]
 tank:
   min: [0, 0]
   max: [0.6, 0.4]
+  forces: true
 fluid_blocks:
   - min: [0, 0]
     max: [0.6, 0.3]

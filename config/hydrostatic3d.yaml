@@ -12,6 +12,7 @@ solver:
   eta: 0.001
   min_iterations: 3
   max_iterations: 100
+  warm_start: 0.5
 time:
   dt: 0.002
   cfl: 0.4
@@ -19,11 +20,12 @@ time:
 gravity: [0, 0, -9.81]
 tank:
   min: [0, 0, 0]
-  max: [0.3, 0.1, 0.4]
+  max: [0.3, 0.06, 0.4]
   periodic: [y]
+  forces: true
 fluid_blocks:
   - min: [0, 0, 0]
-    max: [0.3, 0.1, 0.3]
+    max: [0.3, 0.06, 0.3]
 settle:
   time: 2.0
   damping: 5.0

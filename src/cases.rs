@@ -82,7 +82,8 @@ impl Case {
             anyhow::ensure!(n > 0, "--particles must be positive");
             let base = Scene::from_yaml(self.scene, &file, &overrides)?;
             let count = lattice_count(&base, base.fluid.spacing);
-            let spacing = base.fluid.spacing * (count as f64 / n as f64).powf(1.0 / base.dim as f64);
+            let spacing =
+                base.fluid.spacing * (count as f64 / n as f64).powf(1.0 / base.dim as f64);
             // The lattice count is a step function of the spacing: nudge to hit N when possible.
             let spacing = [1.0, 1.0 + 1e-6, 1.0 - 1e-6]
                 .iter()
@@ -196,7 +197,10 @@ fn run_world<const D: usize>(
     out.insert("iterations".into(), json!(iters / n));
     out.insert("density_error_avg".into(), json!(err_avg / n));
     out.insert("density_error_max".into(), json!(err_max / n));
-    out.insert("density_error_final".into(), json!(w.last.density_error_avg));
+    out.insert(
+        "density_error_final".into(),
+        json!(w.last.density_error_avg),
+    );
     out.insert("max_iteration_steps".into(), json!(max_iteration_hits));
     for (k, name) in ["neighbours", "forces", "pressure", "coupling", "integrate"]
         .iter()
@@ -211,7 +215,10 @@ fn run_world<const D: usize>(
             out.insert("floor_force_error".into(), json!(r.floor_force_error));
             out.insert("wall_force_error".into(), json!(r.wall_force_error));
             out.insert("pressure_error".into(), json!(r.pressure_error));
-            out.insert("settled_density_error_avg".into(), json!(r.density_error_avg));
+            out.insert(
+                "settled_density_error_avg".into(),
+                json!(r.density_error_avg),
+            );
         }
         Measure::DamBreak2d if full => {
             let b = &scene.fluid_blocks[0];

@@ -6,6 +6,9 @@
 //! - [`analysis`]: measurements against references (dam break, hydrostatics), shared by the tests
 //!   and `fluid_bench`.
 
+// Index loops over the const dimension D (`for k in 0..D`) read as the maths does.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod cases;
 pub mod scene;

@@ -8,7 +8,10 @@ use fluid_node::sim::pressure::Method;
 use serde_json::{json, Value};
 
 #[derive(Parser, Debug)]
-#[command(name = "fluid_bench", about = "fluid-node benchmark cases (JSON on stdout)")]
+#[command(
+    name = "fluid_bench",
+    about = "fluid-node benchmark cases (JSON on stdout)"
+)]
 struct Args {
     /// Case name (see --list).
     case: Option<String>,
@@ -64,9 +67,12 @@ fn main() -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let name = args.case.as_deref().context("name a case (fluid_bench --list)")?;
-    let case = cases::find(name)
-        .with_context(|| format!("unknown case '{name}' (fluid_bench --list)"))?;
+    let name = args
+        .case
+        .as_deref()
+        .context("name a case (fluid_bench --list)")?;
+    let case =
+        cases::find(name).with_context(|| format!("unknown case '{name}' (fluid_bench --list)"))?;
     let threads = args.threads.unwrap_or(0);
     if threads > 0 {
         rayon::ThreadPoolBuilder::new()

@@ -108,7 +108,8 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
     let max_speed = scene
         .time
         .max_speed
-        .unwrap_or((10.0 * (2.0 * gmag * tank_height).sqrt()).max(10.0)) as Real;
+        .unwrap_or((10.0 * (2.0 * gmag * tank_height).sqrt()).max(10.0))
+        as Real;
 
     let params = WorldParams {
         spacing: r0,
@@ -131,13 +132,16 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         depth_2d: scene.depth_2d as Real,
         settle_time: scene.settle.time,
         settle_damping: scene.settle.damping as Real,
-        wall_forces: true,
+        wall_forces: scene.tank.forces,
     };
     // The band of wall particles is one support radius thick.
     let layers = (h / r0).ceil() as usize;
     let walls = Boundary::tank(&domain, r0, layers);
     World::new(params, domain, fluid, walls).map_err(|e| match e {
-        WorldError::NoFluid => err("fluid_blocks", "no fluid particle lies inside the tank".into()),
+        WorldError::NoFluid => err(
+            "fluid_blocks",
+            "no fluid particle lies inside the tank".into(),
+        ),
         WorldError::Grid(g) => err("tank", g.to_string()),
     })
 }

@@ -112,6 +112,9 @@ pub struct TankSection {
     /// Axes that wrap instead of having walls: any of x, y, z.
     #[serde(default)]
     pub periodic: Vec<String>,
+    /// Compute the fluid's force on each tank face every step (costs one pass over the walls).
+    #[serde(default)]
+    pub forces: bool,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -198,7 +201,10 @@ impl Scene {
         }
         let scene: Scene = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            err(if path == "." { "(top level)" } else { &path }, e.into_inner().to_string())
+            err(
+                if path == "." { "(top level)" } else { &path },
+                e.into_inner().to_string(),
+            )
         })?;
         scene.validate().map_err(|(f, m)| err(&f, m))?;
         Ok(scene)
@@ -244,7 +250,10 @@ impl Scene {
         if let Some(h) = self.fluid.support {
             positive("fluid.support", h)?;
             if h < self.fluid.spacing || h > 5.0 * self.fluid.spacing {
-                return e("fluid.support", "must lie between 1 and 5 times fluid.spacing");
+                return e(
+                    "fluid.support",
+                    "must lie between 1 and 5 times fluid.spacing",
+                );
             }
         }
         positive("fluid.rest_density", self.fluid.rest_density)?;
@@ -255,7 +264,10 @@ impl Scene {
             return e("fluid.xsph", "must lie in [0, 1)");
         }
         if !(self.solver.eta > 0.0 && self.solver.eta < 1.0) {
-            return e("solver.eta", "must be a fraction in (0, 1), e.g. 0.001 for 0.1%");
+            return e(
+                "solver.eta",
+                "must be a fraction in (0, 1), e.g. 0.001 for 0.1%",
+            );
         }
         if self.solver.min_iterations < 1 {
             return e("solver.min_iterations", "must be at least 1");
@@ -327,7 +339,10 @@ impl Scene {
             return e("settle.damping", "must be ≥ 0 (1/s)");
         }
         if self.bodies.as_ref().is_some_and(|b| !b.is_null()) {
-            return e("bodies", "bodies are not supported by this version of fluid_node yet");
+            return e(
+                "bodies",
+                "bodies are not supported by this version of fluid_node yet",
+            );
         }
         if self.turbulence.as_ref().is_some_and(|b| !b.is_null()) {
             return e(
@@ -395,8 +410,8 @@ mod tests {
     fn unknown_keys_are_errors_naming_file_and_field() {
         let e = error_of(&MIN.replace("spacing: 0.01", "spacing: 0.01, spacng: 2"));
         assert_eq!(e.file, "scene.yaml");
-        assert_eq!(e.field, "fluid");
-        assert!(e.message.contains("spacng"), "{e}");
+        assert_eq!(e.field, "fluid.spacng");
+        assert!(e.message.contains("unknown field"), "{e}");
         let e = error_of(&format!("{MIN}colour: blue\n"));
         assert!(e.message.contains("colour"), "{e}");
     }

@@ -45,9 +45,7 @@ impl<const D: usize> Boundary<D> {
             let (lo, hi) = (domain.lo[k], domain.hi[k]);
             let n = ((hi - lo) / r0).round().max(1.0) as usize;
             let s = (hi - lo) / n as Real;
-            let mut c: Vec<(Real, i8)> = (0..n)
-                .map(|j| (lo + (j as Real + 0.5) * s, 0))
-                .collect();
+            let mut c: Vec<(Real, i8)> = (0..n).map(|j| (lo + (j as Real + 0.5) * s, 0)).collect();
             if !domain.periodic[k] {
                 for l in 0..layers {
                     let d = (l as Real + 0.5) * r0;
@@ -125,7 +123,7 @@ impl<const D: usize> Boundary<D> {
         let mut grid = Grid::new(domain, h, 4.0 * h).expect("grid for boundary volumes");
         grid.rebuild(&self.x);
         let mut nl = NeighbourLists::default();
-        nl.build(&self.x, &grid, &self.x, domain, h);
+        nl.build(&self.x, &grid, domain, h);
         let x = &self.x;
         self.psi.par_iter_mut().enumerate().for_each(|(b, psi)| {
             let s: Real = nl
@@ -226,7 +224,11 @@ pub fn band_weight<const D: usize>(kernel: &CubicSpline<D>, r0: Real, layers: us
 
 /// Names of the tank faces, indexed 2·axis + (0 = min side, 1 = max side).
 fn face_names<const D: usize>() -> Vec<String> {
-    let axes: &[&str] = if D == 2 { &["x", "z"] } else { &["x", "y", "z"] };
+    let axes: &[&str] = if D == 2 {
+        &["x", "z"]
+    } else {
+        &["x", "y", "z"]
+    };
     let mut v = Vec::new();
     for a in axes {
         v.push(format!("wall_{a}_min"));
@@ -258,21 +260,32 @@ pub fn wall_pressure<const D: usize>(
 ) {
     let k = nb.kernel;
     let walls = nb.walls;
-    out.par_iter_mut()
+    let values: Vec<Real> = nb
+        .active_walls
+        .par_iter()
         .enumerate()
         .with_min_len(512)
-        .for_each(|(b, pb)| {
-            let xb = &walls.x[b];
+        .map(|(a, &b)| {
+            let xb = &walls.x[b as usize];
             let (mut sw, mut sp) = (0.0, 0.0);
-            for &f in nb.bf.of(b) {
+            for &f in nb.bf.of(a) {
                 let f = f as usize;
                 let d = nb.domain.delta(xb, &x[f]);
                 let w = k.w(d.norm());
                 sw += w;
                 sp += w * (p[f] + rho0 * gravity.dot(&d));
             }
-            *pb = if sw > 0.0 { (sp / sw).max(0.0) } else { 0.0 };
-        });
+            if sw > 0.0 {
+                (sp / sw).max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    // Walls out of reach keep 0; no fluid particle reads them.
+    for (&b, v) in nb.active_walls.iter().zip(values) {
+        out[b as usize] = v;
+    }
 }
 
 /// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and
@@ -298,10 +311,10 @@ pub fn reaction_forces<const D: usize>(
         .for_each(|(b, f)| {
             let xb = &x[b];
             let mut acc = Vect::<D>::zeros();
-            fluid_grid.for_each_adjacent_cell(xb, |cell| {
-                for &i in cell {
+            fluid_grid.for_each_adjacent_cell(xb, |cell, pos| {
+                for (&i, xi) in cell.iter().zip(pos) {
                     let i = i as usize;
-                    let d = domain.delta(&fluid.x[i], xb);
+                    let d = domain.delta(xi, xb);
                     let r2 = d.norm_squared();
                     if r2 >= h2 {
                         continue;

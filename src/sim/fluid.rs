@@ -76,8 +76,10 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub ff: &'a NeighbourLists,
     /// Fluid → boundary lists.
     pub fb: &'a NeighbourLists,
-    /// Boundary → fluid lists.
+    /// Boundary → fluid lists, for the walls in `active_walls` (in that order).
     pub bf: &'a NeighbourLists,
+    /// Walls with fluid within h.
+    pub active_walls: &'a [u32],
     pub walls: &'a Boundary<D>,
 }
 

@@ -213,7 +213,11 @@ mod tests {
         // Laplacian against a finite difference of the radial form W'' + (D−1)W'/r.
         for i in 5..95 {
             let r = h * i as Real / 100.0;
-            let e = 1e-3 * h as f64;
+            if (i - 50i32).abs() < 2 {
+                continue; // the stencil would straddle the spline's joint at q = ½
+            }
+            // Exact for the cubic pieces; wide enough that f32 rounding stays small.
+            let e = 1e-2 * h as f64;
             let w = |r: f64| k.w(r as Real) as f64;
             let rd = r as f64;
             let d2 = (w(rd + e) - 2.0 * w(rd) + w(rd - e)) / (e * e);
@@ -221,7 +225,7 @@ mod tests {
             let fd = d2 + (D as f64 - 1.0) * d1 / rd;
             let an = k.laplacian(r) as f64;
             assert!(
-                (fd - an).abs() <= 0.02 * (k.l as f64 / h as f64),
+                (fd - an).abs() <= 0.01 * an.abs() + 1e-3 * (k.l as f64 / (h * h) as f64),
                 "∇²W at {r}: {fd} vs {an}"
             );
         }

@@ -18,13 +18,12 @@ pub struct NeighbourLists {
 }
 
 impl NeighbourLists {
-    /// For each `queries[i]`, the `targets` (indexed as in `grid`) within `h`, self included when
-    /// queries and targets are the same set.
+    /// For each `queries[i]`, the particles sorted into `grid` within `h`, self included when
+    /// queries and grid hold the same set.
     pub fn build<const D: usize>(
         &mut self,
         queries: &[Vect<D>],
         grid: &Grid<D>,
-        targets: &[Vect<D>],
         domain: &Domain<D>,
         h: Real,
     ) {
@@ -42,10 +41,9 @@ impl NeighbourLists {
                 for (k, range) in ranges.iter_mut().enumerate() {
                     let xi = &queries[c * CHUNK + k];
                     let start = buf.len() as u32;
-                    grid.for_each_adjacent_cell(xi, |cell| {
-                        for &j in cell {
-                            let d = domain.delta(xi, &targets[j as usize]);
-                            if d.norm_squared() < h2 {
+                    grid.for_each_adjacent_cell(xi, |idx, pos| {
+                        for (&j, xj) in idx.iter().zip(pos) {
+                            if domain.delta(xi, xj).norm_squared() < h2 {
                                 buf.push(j);
                             }
                         }
@@ -103,7 +101,7 @@ mod tests {
         let mut g = Grid::new(dom, h, 2.0 * h).unwrap();
         g.rebuild(pts);
         let mut nl = NeighbourLists::default();
-        nl.build(pts, &g, pts, dom, h);
+        nl.build(pts, &g, dom, h);
         for (i, p) in pts.iter().enumerate() {
             let mut got = nl.of(i).to_vec();
             got.sort();
@@ -161,10 +159,14 @@ mod tests {
         let mut g = Grid::new(&dom, h, 0.0).unwrap();
         g.rebuild(&pts);
         let mut nl = NeighbourLists::default();
-        nl.build(&pts, &g, &pts, &dom, h);
+        nl.build(&pts, &g, &dom, h);
         let n = pts.len();
         assert!(nl.of(n - 2).contains(&((n - 1) as u32)), "seam pair found");
-        let dom3 = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(0.4), [true, true, true]);
+        let dom3 = Domain::new(
+            Vect::<3>::zeros(),
+            Vect::<3>::repeat(0.4),
+            [true, true, true],
+        );
         check(&random::<3>(900, 0.0, 0.3999, 5), &dom3, h);
     }
 
@@ -184,7 +186,7 @@ mod tests {
             g
         };
         let mut nl = NeighbourLists::default();
-        nl.build(&pts, &g, &[], &dom, h);
+        nl.build(&pts, &g, &dom, h);
         assert!((0..pts.len()).all(|i| nl.of(i).is_empty()));
     }
 

@@ -68,7 +68,9 @@ mod tests {
 
     #[test]
     fn sums_are_identical_across_pools() {
-        let v: Vec<f32> = (0..100_003).map(|i| ((i as f32) * 0.37).sin() * 1e3).collect();
+        let v: Vec<f32> = (0..100_003)
+            .map(|i| ((i as f32) * 0.37).sin() * 1e3)
+            .collect();
         let run = |t: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)

@@ -16,7 +16,12 @@ use super::{Real, Vect};
 use rayon::prelude::*;
 
 /// Coefficients shared by the fluid side and the wall-reaction side.
-pub fn coupling_terms<const D: usize>(viscosity: Real, xsph: Real, h: Real, dt: Real) -> CouplingTerms {
+pub fn coupling_terms<const D: usize>(
+    viscosity: Real,
+    xsph: Real,
+    h: Real,
+    dt: Real,
+) -> CouplingTerms {
     CouplingTerms {
         visc: 2.0 * (D as Real + 2.0) * viscosity,
         xsph_over_dt: if dt > 0.0 { xsph / dt } else { 0.0 },

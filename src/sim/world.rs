@@ -95,6 +95,10 @@ pub struct World<const D: usize> {
     /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
     /// while reading the walls).
     wall_pressure: Vec<Real>,
+    /// Walls within h of some fluid particle this step, their positions, and a scratch mark.
+    active_walls: Vec<u32>,
+    active_x: Vec<Vect<D>>,
+    wall_mark: Vec<bool>,
     pcisph: Pcisph<D>,
     time: f64,
     steps: u64,
@@ -155,6 +159,9 @@ impl<const D: usize> World<D> {
             fb: NeighbourLists::default(),
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
+            active_walls: Vec::new(),
+            active_x: Vec::new(),
+            wall_mark: Vec::new(),
             time: 0.0,
             steps: 0,
             last_max_speed: 0.0,
@@ -199,7 +206,11 @@ impl<const D: usize> World<D> {
     /// Force by the fluid on each wall group (tank face), N; in 2D per unit depth × `depth_2d`.
     /// Valid when `wall_forces` is on; from the last step.
     pub fn wall_group_forces(&self) -> Vec<[f64; D]> {
-        let s = if D == 2 { self.params.depth_2d as f64 } else { 1.0 };
+        let s = if D == 2 {
+            self.params.depth_2d as f64
+        } else {
+            1.0
+        };
         self.walls
             .group_forces()
             .into_iter()
@@ -209,7 +220,11 @@ impl<const D: usize> World<D> {
 
     /// Total fluid mass, kg (2D: × depth_2d).
     pub fn fluid_mass(&self) -> f64 {
-        let s = if D == 2 { self.params.depth_2d as f64 } else { 1.0 };
+        let s = if D == 2 {
+            self.params.depth_2d as f64
+        } else {
+            1.0
+        };
         self.fluid.mass as f64 * self.fluid.len() as f64 * s
     }
 
@@ -224,23 +239,35 @@ impl<const D: usize> World<D> {
 
         // Neighbourhoods (and, every few steps, a memory reorder along a Morton curve).
         let t0 = Instant::now();
-        if self.steps % REORDER_EVERY == 0 {
+        if self.steps.is_multiple_of(REORDER_EVERY) {
             let perm = self.fluid_grid.morton_permutation(&self.fluid.x);
             self.fluid.permute(&perm);
         }
         self.fluid_grid.rebuild(&self.fluid.x);
         let h = self.params.support;
-        self.ff.build(
-            &self.fluid.x,
-            &self.fluid_grid,
-            &self.fluid.x,
-            &self.domain,
-            h,
-        );
+        self.ff
+            .build(&self.fluid.x, &self.fluid_grid, &self.domain, h);
         self.fb
-            .build(&self.fluid.x, &self.wall_grid, &self.walls.x, &self.domain, h);
+            .build(&self.fluid.x, &self.wall_grid, &self.domain, h);
+        // Only walls with fluid in reach need a pressure: list those, then their fluid.
+        self.active_walls.clear();
+        {
+            let mark = &mut self.wall_mark;
+            mark.clear();
+            mark.resize(self.walls.len(), false);
+            for i in 0..self.fb.len() {
+                for &b in self.fb.of(i) {
+                    mark[b as usize] = true;
+                }
+            }
+            self.active_walls
+                .extend((0..mark.len() as u32).filter(|&b| mark[b as usize]));
+            self.active_x.clear();
+            self.active_x
+                .extend(self.active_walls.iter().map(|&b| self.walls.x[b as usize]));
+        }
         self.bf
-            .build(&self.walls.x, &self.fluid_grid, &self.fluid.x, &self.domain, h);
+            .build(&self.active_x, &self.fluid_grid, &self.domain, h);
         self.wall_pressure.resize(self.walls.len(), 0.0);
         st.neighbours_ms = ms(t0);
 
@@ -252,13 +279,15 @@ impl<const D: usize> World<D> {
             ff: &self.ff,
             fb: &self.fb,
             bf: &self.bf,
+            active_walls: &self.active_walls,
             walls: &self.walls,
         };
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
         compute_density(&nb, &self.fluid.x, mass, &mut self.fluid.density);
         let n = self.fluid.len();
-        st.density_error_avg = (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
-            / (n as f64 * rho0 as f64)) as Real;
+        st.density_error_avg =
+            (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
+                / (n as f64 * rho0 as f64)) as Real;
         st.density_error_max =
             (reduce::max(&self.fluid.density, |_, &r| r as f64) / rho0 as f64 - 1.0) as Real;
         let terms = coupling_terms::<D>(self.params.viscosity, self.params.xsph, h, dt);

@@ -75,7 +75,11 @@ impl<const D: usize> Pcisph<D> {
         // and they grow into particle noise near walls (measured: 0.5 m/s in a settled tank at
         // warm_start 1, 0.02 m/s at 0 and 0.5). After a solve that hit the iteration limit its
         // pressure is no guess to start from.
-        let warm = if self.last_failed { 0.0 } else { params.warm_start };
+        let warm = if self.last_failed {
+            0.0
+        } else {
+            params.warm_start
+        };
         if warm == 0.0 {
             fluid.pressure.par_iter_mut().for_each(|p| *p = 0.0);
             fluid
@@ -146,7 +150,12 @@ impl<const D: usize> Pcisph<D> {
 
 /// Σ_{j≠i} |∇W_ij|² over a square (2D) or cubic (3D) lattice of the given spacing.
 pub fn lattice_grad_sq_sum<const D: usize>(kernel: &CubicSpline<D>, spacing: Real) -> Real {
-    lattice_sum(kernel, spacing, |x, r| kernel.grad(x, r).norm_squared() as f64, true) as Real
+    lattice_sum(
+        kernel,
+        spacing,
+        |x, r| kernel.grad(x, r).norm_squared() as f64,
+        true,
+    ) as Real
 }
 
 /// Σ_j W_ij over the lattice, self included: the particle mass that makes lattice density ρ0 is

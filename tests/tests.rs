@@ -1,0 +1,6 @@
+//! Integration tests: one binary, a module per area. Physics tests compare against published or
+//! analytic references (../shared/reference); tolerances come from the issues, not from today's
+//! output. Run in release (`[profile.test] opt-level = 3`).
+
+mod fluid_core;
+mod util;
