@@ -260,32 +260,26 @@ pub fn wall_pressure<const D: usize>(
 ) {
     let k = nb.kernel;
     let walls = nb.walls;
-    let values: Vec<Real> = nb
-        .active_walls
-        .par_iter()
+    out.par_iter_mut()
         .enumerate()
-        .with_min_len(512)
-        .map(|(a, &b)| {
-            let xb = &walls.x[b as usize];
+        .with_min_len(1024)
+        .for_each(|(b, pb)| {
+            let fl = nb.bf.of(b);
+            if fl.is_empty() {
+                *pb = 0.0;
+                return;
+            }
+            let xb = &walls.x[b];
             let (mut sw, mut sp) = (0.0, 0.0);
-            for &f in nb.bf.of(a) {
+            for &f in fl {
                 let f = f as usize;
                 let d = nb.domain.delta(xb, &x[f]);
                 let w = k.w(d.norm());
                 sw += w;
                 sp += w * (p[f] + rho0 * gravity.dot(&d));
             }
-            if sw > 0.0 {
-                (sp / sw).max(0.0)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    // Walls out of reach keep 0; no fluid particle reads them.
-    for (&b, v) in nb.active_walls.iter().zip(values) {
-        out[b as usize] = v;
-    }
+            *pb = if sw > 0.0 { (sp / sw).max(0.0) } else { 0.0 };
+        });
 }
 
 /// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and
@@ -294,12 +288,11 @@ pub fn wall_pressure<const D: usize>(
 pub fn reaction_forces<const D: usize>(
     walls: &mut Boundary<D>,
     fluid: &Fluid<D>,
-    fluid_grid: &Grid<D>,
+    bf: &NeighbourLists,
     kernel: &CubicSpline<D>,
     domain: &Domain<D>,
     t: &CouplingTerms,
 ) {
-    let h2 = kernel.h() * kernel.h();
     let rho0 = fluid.rest_density;
     let m = fluid.mass;
     let (x, v, psi, pw) = (&walls.x, &walls.v, &walls.psi, &walls.pressure);
@@ -311,24 +304,18 @@ pub fn reaction_forces<const D: usize>(
         .for_each(|(b, f)| {
             let xb = &x[b];
             let mut acc = Vect::<D>::zeros();
-            fluid_grid.for_each_adjacent_cell(xb, |cell, pos| {
-                for (&i, xi) in cell.iter().zip(pos) {
-                    let i = i as usize;
-                    let d = domain.delta(xi, xb);
-                    let r2 = d.norm_squared();
-                    if r2 >= h2 {
-                        continue;
-                    }
-                    let r = r2.sqrt();
-                    let grad = kernel.grad(&d, r);
-                    let rho_i = fluid.density[i];
-                    // Acceleration of fluid particle i due to b; the reaction is −m times it.
-                    let mut a = grad * (-psi[b] * (fluid.pressure[i] + pw[b]) / (rho0 * rho0));
-                    let vib = fluid.v[i] - v[b];
-                    a += grad * (t.visc / rho_i * (psi[b] / rho0) * vib.dot(&d) / (r2 + t.h2_eps));
-                    acc -= a * m;
-                }
-            });
+            for &i in bf.of(b) {
+                let i = i as usize;
+                let d = domain.delta(&fluid.x[i], xb);
+                let r2 = d.norm_squared();
+                let grad = kernel.grad(&d, r2.sqrt());
+                let rho_i = fluid.density[i];
+                // Acceleration of fluid particle i due to b; the reaction is −m times it.
+                let mut a = grad * (-psi[b] * (fluid.pressure[i] + pw[b]) / (rho0 * rho0));
+                let vib = fluid.v[i] - v[b];
+                a += grad * (t.visc / rho_i * (psi[b] / rho0) * vib.dot(&d) / (r2 + t.h2_eps));
+                acc -= a * m;
+            }
             *f = acc;
         });
 }

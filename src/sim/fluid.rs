@@ -2,7 +2,7 @@
 //! Pajarola 2008, the paper's eq. 4 with its typo fixed, plus the wall term of Akinci et al. 2012):
 //! ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
 
-use super::neighbours::NeighbourLists;
+use super::neighbours::{NeighbourLists, PairValues};
 use super::{boundary::Boundary, domain::Domain, kernel::CubicSpline, Real, Vect};
 use rayon::prelude::*;
 
@@ -76,10 +76,11 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub ff: &'a NeighbourLists,
     /// Fluid → boundary lists.
     pub fb: &'a NeighbourLists,
-    /// Boundary → fluid lists, for the walls in `active_walls` (in that order).
+    /// Boundary → fluid lists (the transpose of `fb`).
     pub bf: &'a NeighbourLists,
-    /// Walls with fluid within h.
-    pub active_walls: &'a [u32],
+    /// ∇W_ij and ∇W_ib at the step's positions, laid out like `ff` and `fb`.
+    pub ff_grad: &'a PairValues<Vect<D>>,
+    pub fb_grad: &'a PairValues<Vect<D>>,
     pub walls: &'a Boundary<D>,
 }
 

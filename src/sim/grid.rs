@@ -17,10 +17,19 @@ pub struct Grid<const D: usize> {
     h2: Real,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
-    /// Positions in sorted order, so a cell's candidates stream from one contiguous slice.
+    /// Positions in sorted order, so a cell's candidates stream from one contiguous slice; also
+    /// one array per axis, for distance checks the compiler can vectorise.
     sorted_x: Vec<Vect<D>>,
+    sorted_axis: [Vec<Real>; D],
     cell_of: Vec<u32>,
     fill: Vec<u32>,
+}
+
+/// The particles of a run of cells: their indices and positions (as vectors and per axis).
+pub struct Candidates<'a, const D: usize> {
+    pub idx: &'a [u32],
+    pub x: &'a [Vect<D>],
+    pub axis: [&'a [Real]; D],
 }
 
 /// Position → cell mapping; small and `Copy` so parallel loops can hold it by value.
@@ -122,6 +131,7 @@ impl<const D: usize> Grid<D> {
             cell_start: vec![0; total + 1],
             sorted: Vec::new(),
             sorted_x: Vec::new(),
+            sorted_axis: std::array::from_fn(|_| Vec::new()),
             cell_of: Vec::new(),
             fill: vec![0; total],
         })
@@ -162,13 +172,21 @@ impl<const D: usize> Grid<D> {
             .enumerate()
             .with_min_len(4096)
             .for_each(|(k, p)| *p = x[sorted[k] as usize]);
+        for (k, axis) in self.sorted_axis.iter_mut().enumerate() {
+            axis.resize(n, 0.0);
+            let sx = &self.sorted_x;
+            axis.par_iter_mut()
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(|(m, c)| *c = sx[m][k]);
+        }
     }
 
     /// Calls `f` with the particle indices (and their positions) of the cells that can hold
     /// neighbours of x. Cells along x are contiguous in the sorted order, so each row of cells
     /// comes as one slice; a periodic x axis falls back to single cells.
     #[inline(always)]
-    pub fn for_each_adjacent_cell(&self, x: &Vect<D>, mut f: impl FnMut(&[u32], &[Vect<D>])) {
+    pub fn for_each_adjacent_cell(&self, x: &Vect<D>, mut f: impl FnMut(Candidates<'_, D>)) {
         let m = &self.map;
         let c = m.coords(x);
         let nx = m.dims[0];
@@ -212,7 +230,7 @@ impl<const D: usize> Grid<D> {
                     let s = self.cell_start[base + lo] as usize;
                     let e = self.cell_start[base + hi + 1] as usize;
                     if e > s {
-                        f(&self.sorted[s..e], &self.sorted_x[s..e]);
+                        f(self.candidates(s, e));
                     }
                 } else {
                     for d in 0..span {
@@ -220,7 +238,7 @@ impl<const D: usize> Grid<D> {
                         let s = self.cell_start[base + cx] as usize;
                         let e = self.cell_start[base + cx + 1] as usize;
                         if e > s {
-                            f(&self.sorted[s..e], &self.sorted_x[s..e]);
+                            f(self.candidates(s, e));
                         }
                     }
                 }
@@ -233,6 +251,15 @@ impl<const D: usize> Grid<D> {
                 off[k] = 0;
             }
             break;
+        }
+    }
+
+    #[inline(always)]
+    fn candidates(&self, s: usize, e: usize) -> Candidates<'_, D> {
+        Candidates {
+            idx: &self.sorted[s..e],
+            x: &self.sorted_x[s..e],
+            axis: std::array::from_fn(|k| &self.sorted_axis[k][s..e]),
         }
     }
 

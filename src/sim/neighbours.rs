@@ -32,6 +32,9 @@ impl NeighbourLists {
         self.chunks.resize_with(nchunks, Vec::new);
         self.ranges.resize(n, (0, 0));
         let h2 = h * h;
+        let period: [Real; D] = std::array::from_fn(|k| domain.length(k));
+        let inv_period: [Real; D] = std::array::from_fn(|k| 1.0 / domain.length(k));
+        let periodic = domain.periodic;
         self.chunks
             .par_iter_mut()
             .zip(self.ranges.par_chunks_mut(CHUNK))
@@ -41,16 +44,114 @@ impl NeighbourLists {
                 for (k, range) in ranges.iter_mut().enumerate() {
                     let xi = &queries[c * CHUNK + k];
                     let start = buf.len() as u32;
-                    grid.for_each_adjacent_cell(xi, |idx, pos| {
-                        for (&j, xj) in idx.iter().zip(pos) {
-                            if domain.delta(xi, xj).norm_squared() < h2 {
-                                buf.push(j);
+                    grid.for_each_adjacent_cell(xi, |c| {
+                        let n = c.idx.len();
+                        buf.reserve(n);
+                        let mut d2 = [0.0 as Real; 64];
+                        let mut q0 = 0;
+                        // In blocks of 64: distances first (a loop the compiler vectorises),
+                        // then a branch-free compaction of the ones within h.
+                        while q0 < n {
+                            let q1 = (q0 + 64).min(n);
+                            let m = q1 - q0;
+                            d2[..m].iter_mut().for_each(|v| *v = 0.0);
+                            for k in 0..D {
+                                let xk = xi[k];
+                                let ax = &c.axis[k][q0..q1];
+                                if periodic[k] {
+                                    let (l, il) = (period[k], inv_period[k]);
+                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                                        let d = xk - a;
+                                        let d = d - l * (d * il).round();
+                                        *v += d * d;
+                                    }
+                                } else {
+                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                                        let d = xk - a;
+                                        *v += d * d;
+                                    }
+                                }
                             }
+                            let len = buf.len();
+                            let ptr = buf.as_mut_ptr();
+                            let mut kept = 0usize;
+                            for (q, &v) in d2[..m].iter().enumerate() {
+                                // SAFETY: a cell writes at most n slots and n were reserved.
+                                unsafe { ptr.add(len + kept).write(c.idx[q0 + q]) };
+                                kept += usize::from(v < h2);
+                            }
+                            // SAFETY: the first `kept` slots past `len` were written above.
+                            unsafe { buf.set_len(len + kept) };
+                            q0 = q1;
                         }
                     });
                     *range = (start, buf.len() as u32);
                 }
             });
+    }
+
+    /// The transpose: for each of `n_targets` targets, the queries that list it, in increasing
+    /// query order (so sums over it are deterministic). Cheaper than a second grid search.
+    pub fn transpose_into(&self, n_targets: usize, out: &mut NeighbourLists) {
+        let nchunks = n_targets.div_ceil(CHUNK);
+        out.chunks.resize_with(nchunks, Vec::new);
+        out.ranges.clear();
+        out.ranges.resize(n_targets, (0, 0));
+        // Count, then give each target its slot in its chunk's buffer.
+        for i in 0..self.len() {
+            for &t in self.of(i) {
+                out.ranges[t as usize].1 += 1;
+            }
+        }
+        for (c, buf) in out.chunks.iter_mut().enumerate() {
+            let mut acc = 0u32;
+            let hi = ((c + 1) * CHUNK).min(n_targets);
+            for r in &mut out.ranges[c * CHUNK..hi] {
+                let n = r.1;
+                *r = (acc, acc);
+                acc += n;
+            }
+            buf.clear();
+            buf.resize(acc as usize, 0);
+        }
+        for i in 0..self.len() {
+            for &t in self.of(i) {
+                let t = t as usize;
+                let r = &mut out.ranges[t];
+                out.chunks[t / CHUNK][r.1 as usize] = i as u32;
+                r.1 += 1;
+            }
+        }
+    }
+
+    /// Fills `out` with one value per pair, `f(i, j)`, laid out like the lists.
+    pub fn map_pairs<T: Send + Copy>(
+        &self,
+        out: &mut PairValues<T>,
+        f: impl Fn(usize, u32) -> T + Sync,
+    ) {
+        out.chunks.resize_with(self.chunks.len(), Vec::new);
+        out.chunks
+            .par_iter_mut()
+            .zip(self.chunks.par_iter())
+            .zip(self.ranges.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((vals, idx), ranges))| {
+                // A chunk's lists are contiguous and in query order, so pushing reproduces
+                // their layout.
+                vals.clear();
+                for (k, &(s, e)) in ranges.iter().enumerate() {
+                    let i = c * CHUNK + k;
+                    vals.extend(idx[s as usize..e as usize].iter().map(|&j| f(i, j)));
+                }
+            });
+    }
+
+    /// The values of query particle i's pairs, in the order of `of(i)`.
+    #[inline(always)]
+    pub fn values_of<'a, T>(&self, values: &'a PairValues<T>, i: usize) -> &'a [T] {
+        let (s, e) = self.ranges[i];
+        &values.chunks[i / CHUNK][s as usize..e as usize]
     }
 
     /// Neighbours of query particle i.
@@ -71,6 +172,18 @@ impl NeighbourLists {
     /// Total number of pairs.
     pub fn pairs(&self) -> usize {
         self.chunks.iter().map(|c| c.len()).sum()
+    }
+}
+
+/// One value per neighbour pair (e.g. a kernel gradient), stored like the lists it belongs to.
+#[derive(Clone, Debug)]
+pub struct PairValues<T> {
+    chunks: Vec<Vec<T>>,
+}
+
+impl<T> Default for PairValues<T> {
+    fn default() -> Self {
+        Self { chunks: Vec::new() }
     }
 }
 
@@ -188,6 +301,23 @@ mod tests {
         let mut nl = NeighbourLists::default();
         nl.build(&pts, &g, &dom, h);
         assert!((0..pts.len()).all(|i| nl.of(i).is_empty()));
+    }
+
+    #[test]
+    fn transpose_lists_each_query_under_its_targets() {
+        let h = 0.1;
+        let dom = Domain::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), [false; 2]);
+        let q = random::<2>(500, 0.0, 1.0, 8);
+        let t = random::<2>(300, 0.0, 1.0, 9);
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&t);
+        let mut qt = NeighbourLists::default();
+        qt.build(&q, &g, &dom, h);
+        let mut tq = NeighbourLists::default();
+        qt.transpose_into(t.len(), &mut tq);
+        for (j, p) in t.iter().enumerate() {
+            assert_eq!(tq.of(j).to_vec(), brute(p, &q, &dom, h), "target {j}");
+        }
     }
 
     #[test]

@@ -6,7 +6,7 @@ use super::domain::Domain;
 use super::fluid::{compute_density, Fluid, Neighbourhood};
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
-use super::neighbours::NeighbourLists;
+use super::neighbours::{NeighbourLists, PairValues};
 use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
 use super::pressure::{wcsph, Method};
 use super::timestep::{cfl_dt, GuardError};
@@ -95,10 +95,9 @@ pub struct World<const D: usize> {
     /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
     /// while reading the walls).
     wall_pressure: Vec<Real>,
-    /// Walls within h of some fluid particle this step, their positions, and a scratch mark.
-    active_walls: Vec<u32>,
-    active_x: Vec<Vect<D>>,
-    wall_mark: Vec<bool>,
+    /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
+    ff_grad: PairValues<Vect<D>>,
+    fb_grad: PairValues<Vect<D>>,
     pcisph: Pcisph<D>,
     time: f64,
     steps: u64,
@@ -159,9 +158,8 @@ impl<const D: usize> World<D> {
             fb: NeighbourLists::default(),
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
-            active_walls: Vec::new(),
-            active_x: Vec::new(),
-            wall_mark: Vec::new(),
+            ff_grad: PairValues::default(),
+            fb_grad: PairValues::default(),
             time: 0.0,
             steps: 0,
             last_max_speed: 0.0,
@@ -249,25 +247,19 @@ impl<const D: usize> World<D> {
             .build(&self.fluid.x, &self.fluid_grid, &self.domain, h);
         self.fb
             .build(&self.fluid.x, &self.wall_grid, &self.domain, h);
-        // Only walls with fluid in reach need a pressure: list those, then their fluid.
-        self.active_walls.clear();
+        self.fb.transpose_into(self.walls.len(), &mut self.bf);
+        // Kernel gradients at the step's positions, reused by every pressure iteration.
         {
-            let mark = &mut self.wall_mark;
-            mark.clear();
-            mark.resize(self.walls.len(), false);
-            for i in 0..self.fb.len() {
-                for &b in self.fb.of(i) {
-                    mark[b as usize] = true;
-                }
-            }
-            self.active_walls
-                .extend((0..mark.len() as u32).filter(|&b| mark[b as usize]));
-            self.active_x.clear();
-            self.active_x
-                .extend(self.active_walls.iter().map(|&b| self.walls.x[b as usize]));
+            let (k, dom, x, wx) = (&self.kernel, &self.domain, &self.fluid.x, &self.walls.x);
+            self.ff.map_pairs(&mut self.ff_grad, |i, j| {
+                let d = dom.delta(&x[i], &x[j as usize]);
+                k.grad(&d, d.norm())
+            });
+            self.fb.map_pairs(&mut self.fb_grad, |i, b| {
+                let d = dom.delta(&x[i], &wx[b as usize]);
+                k.grad(&d, d.norm())
+            });
         }
-        self.bf
-            .build(&self.active_x, &self.fluid_grid, &self.domain, h);
         self.wall_pressure.resize(self.walls.len(), 0.0);
         st.neighbours_ms = ms(t0);
 
@@ -279,7 +271,8 @@ impl<const D: usize> World<D> {
             ff: &self.ff,
             fb: &self.fb,
             bf: &self.bf,
-            active_walls: &self.active_walls,
+            ff_grad: &self.ff_grad,
+            fb_grad: &self.fb_grad,
             walls: &self.walls,
         };
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
@@ -340,7 +333,7 @@ impl<const D: usize> World<D> {
             reaction_forces(
                 &mut self.walls,
                 &self.fluid,
-                &self.fluid_grid,
+                &self.bf,
                 &self.kernel,
                 &self.domain,
                 &terms,

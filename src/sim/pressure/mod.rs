@@ -25,7 +25,8 @@ impl Method {
     }
 }
 
-/// Symmetric pressure acceleration at the current positions `x`:
+/// Symmetric pressure acceleration at the step's positions (their kernel gradients are cached in
+/// `nb`):
 /// a_i = −Σ_j m (p_i + p_j)/ρ0² ∇W_ij − Σ_b Ψ_b (p_i + p_b)/ρ0² ∇W_ib.
 ///
 /// This is the paper's eq. 5 with ρ_i ≈ ρ_j ≈ ρ0 (as SPlisHSPlasH evaluates it) and without its
@@ -41,35 +42,28 @@ impl Method {
 /// particle to its own pressure twice over, and a settled tank shook itself apart at Δt = 2 ms.
 pub fn pressure_accelerations<const D: usize>(
     nb: &Neighbourhood<D>,
-    x: &[Vect<D>],
     p: &[Real],
     p_wall: &[Real],
     mass: Real,
     rho0: Real,
     out: &mut [Vect<D>],
 ) {
-    let k = nb.kernel;
     let inv_rho02 = 1.0 / (rho0 * rho0);
     let walls = nb.walls;
     out.par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(i, ai)| {
-            let xi = &x[i];
             let pi = p[i];
             let mut a = Vect::<D>::zeros();
-            for &j in nb.ff.of(i) {
-                let j = j as usize;
-                let d = nb.domain.delta(xi, &x[j]);
-                // r = 0 only for j = i, where the gradient factor times d is 0.
-                let r = d.norm();
-                a += d * ((pi + p[j]) * k.dw_over_r(r));
+            // Gradients at the step's positions, cached once per step (∇W_ii = 0).
+            for (&j, g) in nb.ff.of(i).iter().zip(nb.ff.values_of(nb.ff_grad, i)) {
+                a += g * (pi + p[j as usize]);
             }
             let mut ab = Vect::<D>::zeros();
-            for &b in nb.fb.of(i) {
+            for (&b, g) in nb.fb.of(i).iter().zip(nb.fb.values_of(nb.fb_grad, i)) {
                 let b = b as usize;
-                let d = nb.domain.delta(xi, &walls.x[b]);
-                ab += d * (walls.psi[b] * (pi + p_wall[b]) * k.dw_over_r(d.norm()));
+                ab += g * (walls.psi[b] * (pi + p_wall[b]));
             }
             *ai = -(a * mass + ab) * inv_rho02;
         });
