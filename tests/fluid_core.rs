@@ -230,3 +230,75 @@ fn results_are_bit_identical_for_one_and_two_threads() {
     assert_eq!(a.1, b.1, "density errors differ");
     assert_eq!(a.2, b.2, "wall forces differ");
 }
+
+const SMALL_TANK: &str = "dim: 2
+fluid: {spacing: 0.01}
+time: {dt: 0.001}
+tank: {min: [0, 0], max: [0.3, 0.3]}
+fluid_blocks: [{min: [0, 0], max: [0.3, 0.2]}]
+";
+
+fn small_world(overrides: &[(&str, &str)]) -> Box<fluid_node::sim::World<2>> {
+    let o: Vec<(String, String)> = overrides.iter().map(|(k, v)| set(k, v)).collect();
+    let scene = fluid_node::scene::Scene::from_yaml(SMALL_TANK, "small.yaml", &o).unwrap();
+    match build(&scene, "small.yaml").unwrap() {
+        fluid_node::scene::AnyWorld::D2(w) => w,
+        _ => unreachable!(),
+    }
+}
+
+#[test]
+fn fluid_at_rest_next_to_a_flat_wall_has_rest_density() {
+    // The band weight γ makes the wall neutral: the first step's densities next to the floor
+    // and side walls (away from corners) equal ρ0 as in the bulk.
+    let mut w = small_world(&[("gravity", "[0, 0, 0]")]);
+    w.step().unwrap();
+    let rho0 = w.fluid.rest_density;
+    let r0 = w.params.spacing;
+    let mut checked = 0;
+    for (x, rho) in w.fluid.x.iter().zip(&w.fluid.density) {
+        let near_floor = x[1] < r0 && x[0] > 3.0 * r0 && x[0] < 0.3 - 3.0 * r0;
+        let near_side = x[0] < r0 && x[1] > 3.0 * r0 && x[1] < 0.2 - 3.0 * r0;
+        if near_floor || near_side {
+            assert!(((rho - rho0) / rho0).abs() < 1e-4, "ρ = {rho} at {x:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 20);
+}
+
+#[test]
+fn fluid_spawned_inside_a_wall_is_removed() {
+    let w = small_world(&[("fluid_blocks", "[{min: [-0.05, 0], max: [0.1, 0.1]}]")]);
+    assert_eq!(
+        w.removed_at_spawn,
+        5 * 10,
+        "five columns lie behind the wall"
+    );
+    assert!(w.fluid.x.iter().all(|x| x[0] > 0.0));
+}
+
+#[test]
+fn the_guard_names_step_time_and_particles() {
+    // Far too large a fixed Δt for WCSPH: the run must stop with a clear error, not hang or NaN on.
+    let mut w = small_world(&[("solver.method", "wcsph"), ("time.dt", "0.01")]);
+    let err = (0..200).find_map(|_| w.step().err()).expect("guard trips");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("step") && msg.contains("t = ") && msg.contains("fluid particles"),
+        "{msg}"
+    );
+    assert_eq!(err.particles, w.fluid.len());
+}
+
+#[test]
+fn pcisph_stops_at_max_iterations_and_says_so() {
+    let mut w = small_world(&[
+        ("solver.eta", "1e-9"),
+        ("solver.min_iterations", "1"),
+        ("solver.max_iterations", "4"),
+    ]);
+    let st = *w.step().unwrap();
+    assert_eq!(st.iterations, 4);
+    assert!(st.hit_max_iterations);
+}
