@@ -72,7 +72,15 @@ fn parse_args(args: &[String]) -> anyhow::Result<Option<Args>> {
     Ok(Some(out))
 }
 
-fn main() -> anyhow::Result<()> {
+fn main() {
+    // A clear one-line error and a non-zero exit, never a backtrace.
+    if let Err(e) = run() {
+        eprintln!("fluid_node: error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
     let Some(args) = parse_args(&argv)? else {
         print!("{HELP}");

@@ -59,7 +59,15 @@ fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn main() -> anyhow::Result<()> {
+fn main() {
+    // A clear one-line error and a non-zero exit, never a backtrace.
+    if let Err(e) = run() {
+        eprintln!("fluid_bench: error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     let args = Args::parse();
     if args.list {
         for c in cases::CASES {
