@@ -57,20 +57,26 @@ fn hydrostatic_scenes_are_at_least_30_particles_deep() {
     }
 }
 
+/// The validated 2D dam break, as `fluid_bench dambreak2d` runs it.
+fn dambreak2d_validated() -> serde_json::Map<String, serde_json::Value> {
+    let out = run_case("dambreak2d", RunOptions::default(), 2).unwrap();
+    eprintln!("dambreak2d: {out:?}");
+    out
+}
+
 /// Open: the surge front runs ahead of the experiment by more than the allowed delay of 0.2 in T,
-/// so the delay fitted to the front (at its bound) leaves the residual height 12% high while the
+/// so the delay fitted to the front (at its bound) leaves the residual height 13% high while the
 /// unshifted height curve matches within 3%. Measured and reported in the issue's closing note;
 /// run with `cargo test --release -- --ignored`.
 #[test]
-#[ignore = "residual height error 0.124 against the goal 0.05 (front 0.069 passes); see the note on the fluid-core issue"]
+#[ignore = "residual height error 0.131 against the goal 0.05 (front 0.069 passes); see the note on the fluid-core issue"]
 fn dam_break_2d_matches_martin_moyce() {
     let case = cases::find("dambreak2d").unwrap();
     let s = case.scene(&RunOptions::default()).unwrap();
     // The validated setup: a = 0.146 m, ≥ 40 particles across, water viscosity.
     assert!((0.146 / s.fluid.spacing).round() >= 40.0);
     assert_eq!(s.fluid.viscosity, 1e-3);
-    let out = run_case("dambreak2d", RunOptions::default(), 2).unwrap();
-    eprintln!("dambreak2d: {out:?}");
+    let out = dambreak2d_validated();
     let max_delay = 0.2 * (0.146f64 / (2.0 * 9.81)).sqrt();
     let delay = field(&out, "delay");
     assert!((0.0..=max_delay + 1e-12).contains(&delay));
@@ -85,8 +91,7 @@ fn dam_break_2d_matches_martin_moyce() {
 /// fitted delay, with the mean compression within η throughout.
 #[test]
 fn dam_break_2d_surge_front_within_ten_percent() {
-    let out = run_case("dambreak2d", RunOptions::default(), 2).unwrap();
-    eprintln!("dambreak2d: {out:?}");
+    let out = dambreak2d_validated();
     assert!(field(&out, "front_error") <= 0.10, "surge front within 10%");
     assert!(
         field(&out, "density_error_avg") <= 0.001,

@@ -135,17 +135,30 @@ impl<const D: usize> Boundary<D> {
         });
     }
 
-    /// Per-group sums of `force` in f64, deterministic.
+    /// Per-group sums of `force` in f64, deterministic: fixed chunks, combined in index order.
     pub fn group_forces(&self) -> Vec<[f64; D]> {
-        let mut out = vec![[0.0f64; D]; self.group_names.len()];
-        for (g, o) in out.iter_mut().enumerate() {
-            *o = reduce::sum_n(&self.force, |i, f| {
-                if self.group[i] as usize == g {
-                    std::array::from_fn(|d| f[d] as f64)
-                } else {
-                    [0.0; D]
+        let g = self.group_names.len();
+        let parts: Vec<Vec<[f64; D]>> = self
+            .force
+            .par_chunks(reduce::CHUNK)
+            .zip(self.group.par_chunks(reduce::CHUNK))
+            .map(|(f, grp)| {
+                let mut s = vec![[0.0f64; D]; g];
+                for (fi, &gi) in f.iter().zip(grp) {
+                    for d in 0..D {
+                        s[gi as usize][d] += fi[d] as f64;
+                    }
                 }
-            });
+                s
+            })
+            .collect();
+        let mut out = vec![[0.0f64; D]; g];
+        for p in parts {
+            for (o, v) in out.iter_mut().zip(p) {
+                for d in 0..D {
+                    o[d] += v[d];
+                }
+            }
         }
         out
     }

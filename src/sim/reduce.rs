@@ -24,35 +24,6 @@ pub fn sum<T: Sync>(items: &[T], f: impl Fn(usize, &T) -> f64 + Sync) -> f64 {
     parts.iter().sum()
 }
 
-/// Σ f(i, item) of an N-component value in f64 (forces, torques).
-pub fn sum_n<T: Sync, const N: usize>(
-    items: &[T],
-    f: impl Fn(usize, &T) -> [f64; N] + Sync,
-) -> [f64; N] {
-    let parts: Vec<[f64; N]> = items
-        .par_chunks(CHUNK)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let base = c * CHUNK;
-            let mut s = [0.0f64; N];
-            for (k, it) in chunk.iter().enumerate() {
-                let v = f(base + k, it);
-                for d in 0..N {
-                    s[d] += v[d];
-                }
-            }
-            s
-        })
-        .collect();
-    let mut total = [0.0f64; N];
-    for p in parts {
-        for d in 0..N {
-            total[d] += p[d];
-        }
-    }
-    total
-}
-
 /// max f(i, item) (order-independent, so any schedule gives the same value).
 pub fn max<T: Sync>(items: &[T], f: impl Fn(usize, &T) -> f64 + Sync) -> f64 {
     items
