@@ -11,5 +11,6 @@
 
 pub mod analysis;
 pub mod cases;
+pub mod robot;
 pub mod scene;
 pub mod sim;

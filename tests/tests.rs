@@ -2,5 +2,7 @@
 //! analytic references (../shared/reference); tolerances come from the issues, not from today's
 //! output. Run in release (`[profile.test] opt-level = 3`).
 
+mod bodies;
 mod fluid_core;
+mod robot;
 mod util;

@@ -4,11 +4,14 @@
 pub mod boundary;
 pub mod domain;
 pub mod fluid;
+pub mod geometry;
 pub mod grid;
 pub mod kernel;
 pub mod neighbours;
 pub mod pressure;
 pub mod reduce;
+pub mod sampling;
+pub mod shape_matching;
 pub mod timestep;
 pub mod viscosity;
 pub mod world;

@@ -1,0 +1,1 @@
+//! Boundary sampling (helper writes this).

@@ -1,0 +1,1 @@
+//! Shape matching (helper writes this).

@@ -1,0 +1,1 @@
+//! Robot loader tests (helper writes this).
