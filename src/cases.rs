@@ -2,6 +2,7 @@
 //! plus what to measure. `fluid_bench` prints their figures; the tests assert them. A case run
 //! with no options is exactly its validated setup.
 
+use crate::analysis::bodies::{BuoyancyAverager, LeakTracker};
 use crate::analysis::{dambreak, hydrostatic};
 use crate::scene::{build, Scene};
 use crate::sim::pressure::Method;
@@ -15,6 +16,10 @@ use std::time::Instant;
 pub enum Measure {
     Hydrostatic,
     DamBreak2d,
+    /// The first body's settled fluid force against ρ0·g·V.
+    Buoyancy,
+    /// Fluid crossing the first body (a plate) inside its outline.
+    Leak,
     None,
 }
 
@@ -43,6 +48,18 @@ pub const CASES: &[Case] = &[
         description: "2D dam break, a = 0.146 m, 40 particles across: front and height vs Martin & Moyce 1952",
         scene: include_str!("../config/dambreak2d.yaml"),
         measure: Measure::DamBreak2d,
+    },
+    Case {
+        name: "buoyancy3d",
+        description: "Archimedes: a fixed box 20 particles across fully submerged, settled force vs rho0*g*V",
+        scene: include_str!("../config/buoyancy3d.yaml"),
+        measure: Measure::Buoyancy,
+    },
+    Case {
+        name: "towed_body3d",
+        description: "a plate one spacing thick towed face-on at 2 m/s for 1 s: no fluid crosses it",
+        scene: include_str!("../config/towed_body3d.yaml"),
+        measure: Measure::Leak,
     },
     Case {
         name: "dambreak3d",
@@ -122,6 +139,18 @@ pub fn run(
     with_world!(&mut world, w => run_world(case, &scene, w, opts, progress))
 }
 
+/// Half extents (y, z) of the first body's outline in its frame, from its particles plus the
+/// r0/2 to the geometric surface.
+fn plate_half<const D: usize>(w: &World<D>) -> (f64, f64) {
+    let Some(b) = w.bodies.list.first() else {
+        return (0.0, 0.0);
+    };
+    let r = 0.5 * w.params.spacing as f64;
+    let hy = b.local.iter().map(|p| p.y.abs()).fold(0.0, f64::max) + r;
+    let hz = b.local.iter().map(|p| p.z.abs()).fold(0.0, f64::max) + r;
+    (hy, hz)
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -154,6 +183,11 @@ fn run_world<const D: usize>(
     let mut samples = vec![dambreak::measure(w)];
     let mut forces = hydrostatic::ForceAverager::default();
     let mut max_iteration_hits = 0u64;
+    let mut buoyancy = BuoyancyAverager::default();
+    let mut leak = LeakTracker::new(plate_half(w).0, plate_half(w).1);
+    if case.measure == Measure::Leak {
+        leak.update(w, 0);
+    }
     while !done(w) {
         let t0 = Instant::now();
         let st = *w.step()?;
@@ -177,6 +211,11 @@ fn run_world<const D: usize>(
         match case.measure {
             Measure::DamBreak2d => samples.push(dambreak::measure(w)),
             Measure::Hydrostatic if w.time() > duration - 1.0 => forces.add(w),
+            Measure::Buoyancy if w.time() > duration - 0.5 => {
+                let c = w.bodies.list[0].com_world();
+                buoyancy.add(w, 0, &c)
+            }
+            Measure::Leak => leak.update(w, 0),
             _ => {}
         }
         progress(&st, elapsed);
@@ -188,6 +227,10 @@ fn run_world<const D: usize>(
     out.insert("method".into(), json!(w.params.method.name()));
     out.insert("fluid_particles".into(), json!(w.fluid.len()));
     out.insert("boundary_particles".into(), json!(w.walls.len()));
+    out.insert(
+        "solid_particles".into(),
+        json!(w.walls.len() - w.first_body_particle()),
+    );
     out.insert("spacing".into(), json!(w.params.spacing));
     out.insert("dt".into(), json!(dt_sum / n));
     out.insert("steps".into(), json!(timed));
@@ -229,6 +272,15 @@ fn run_world<const D: usize>(
             out.insert("front_error".into(), json!(e.front_error));
             out.insert("height_error".into(), json!(e.height_error));
             out.insert("delay".into(), json!(e.delay));
+        }
+        Measure::Buoyancy if full => {
+            let r = buoyancy.report(w, 0);
+            out.insert("buoyancy_error".into(), json!(r.buoyancy_error));
+            out.insert("buoyancy_torque_error".into(), json!(r.torque_error));
+            out.insert("buoyancy_expected_n".into(), json!(r.expected));
+        }
+        Measure::Leak => {
+            out.insert("leaked_particles".into(), json!(leak.leaks));
         }
         _ => {}
     }

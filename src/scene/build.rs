@@ -1,6 +1,7 @@
 //! Scene → World: derived quantities (h, WCSPH speed of sound, guard speed), the fluid lattice
 //! and the tank walls. The dimension is chosen here, once; everything below is generic over it.
 
+use super::bodies::{build_bodies, clear_fluid};
 use super::config::{Scene, SceneError};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
@@ -56,7 +57,7 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
     }
     let domain = Domain::new(lo, hi, periodic);
 
-    let mut fluid = Vec::new();
+    let mut fluid: Vec<Vect<D>> = Vec::new();
     for b in &scene.fluid_blocks {
         let bl = vect::<D>(scene, &b.min);
         let bh = vect::<D>(scene, &b.max);
@@ -134,14 +135,44 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         settle_damping: scene.settle.damping as Real,
         wall_forces: scene.tank.forces,
     };
+    let built = build_bodies::<D>(scene, file, &domain)?;
+    let removed = clear_fluid(&mut fluid, &built, r0 as f64);
+    let warnings = built.warnings;
     // The band of wall particles is one support radius thick.
     let layers = (h / r0).ceil() as usize;
     let walls = Boundary::tank(&domain, r0, layers);
-    World::new(params, domain, fluid, walls).map_err(|e| match e {
-        WorldError::NoFluid => err(
-            "fluid_blocks",
-            "no fluid particle lies inside the tank".into(),
-        ),
-        WorldError::Grid(g) => err("tank", g.to_string()),
-    })
+    let mut world =
+        World::new(params, domain, fluid, walls, built.bodies).map_err(|e| match e {
+            WorldError::NoFluid => err(
+                "fluid_blocks",
+                "no fluid particle lies inside the tank".into(),
+            ),
+            WorldError::Grid(g) => err("tank", g.to_string()),
+        })?;
+    world.removed_at_spawn += removed;
+    // Initial velocities: the first block containing each particle.
+    if scene.fluid_blocks.iter().any(|b| b.velocity.is_some()) {
+        let blocks: Vec<(Vect<D>, Vect<D>, Vect<D>)> = scene
+            .fluid_blocks
+            .iter()
+            .map(|b| {
+                let v = b
+                    .velocity
+                    .as_ref()
+                    .map_or(Vect::<D>::zeros(), |v| vect::<D>(scene, v));
+                (vect::<D>(scene, &b.min), vect::<D>(scene, &b.max), v)
+            })
+            .collect();
+        let (x, v) = (&world.fluid.x, &mut world.fluid.v);
+        for (xi, vi) in x.iter().zip(v.iter_mut()) {
+            if let Some(b) = blocks
+                .iter()
+                .find(|(lo, hi, _)| (0..D).all(|k| xi[k] >= lo[k] && xi[k] <= hi[k]))
+            {
+                *vi = b.2;
+            }
+        }
+    }
+    world.warnings = warnings;
+    Ok(world)
 }

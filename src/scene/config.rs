@@ -25,9 +25,13 @@ pub struct Scene {
     pub fluid_blocks: Vec<BlockSection>,
     #[serde(default)]
     pub settle: SettleSection,
-    /// Rigid, kinematic and deformable bodies (a later release).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bodies: Option<serde_yaml::Value>,
+    /// Bodies from URDF: kinematic, dynamic rigid or deformable links.
+    #[serde(default)]
+    pub bodies: Vec<BodySection>,
+    /// ROS package name → directory, for `package://` URIs (relative to the scene file's
+    /// directory). `fluid_node` defaults to this project's `urdf/`.
+    #[serde(default)]
+    pub packages: std::collections::BTreeMap<String, String>,
     /// Solid-induced turbulence (a later release).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turbulence: Option<serde_yaml::Value>,
@@ -124,6 +128,178 @@ pub struct BlockSection {
     /// (min + (k + ½)·r0), round((max − min)/r0) per axis.
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// Initial velocity, m/s ([x, z] or [x, y, z] in 2D); default at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// How a link moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkKind {
+    /// Kinematic and never moving.
+    Fixed,
+    /// Moved by joint positions or a commanded pose.
+    Kinematic,
+    /// A free rigid body.
+    Dynamic,
+    /// Shape matching (Müller et al. 2005).
+    Deformable,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    /// The body's name; a prefix of its links' ROS names when a scene loads one URDF twice.
+    pub name: String,
+    /// The URDF: `package://pkg/file.urdf`, `file:///abs`, or a path relative to the scene.
+    pub urdf: String,
+    /// Pose of the URDF's root link in the world.
+    #[serde(default)]
+    pub pose: PoseSection,
+    /// Kind of every link unless `links` says otherwise.
+    #[serde(default = "default_link_kind")]
+    pub kind: LinkKind,
+    /// Dynamic/deformable: density, kg/m³, for mass and inertia instead of `<inertial>`.
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// False: the body takes no part in the fluid (no boundary particles).
+    #[serde(default = "yes")]
+    pub fluid: bool,
+    /// Per-link settings by URDF link name.
+    #[serde(default)]
+    pub links: std::collections::BTreeMap<String, LinkSection>,
+    /// Joint positions at t = 0, rad or m.
+    #[serde(default)]
+    pub joints: std::collections::BTreeMap<String, f64>,
+    /// Joint motion: q(t) = joints[j] + amplitude·sin(2π·frequency·t + phase).
+    #[serde(default)]
+    pub joint_motion: std::collections::BTreeMap<String, JointMotion>,
+    /// Kinematic bodies: constant velocity of the root link's origin, m/s, world [x, y, z].
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// Kinematic bodies: constant angular velocity, rad/s, world [x, y, z].
+    #[serde(default)]
+    pub angular_velocity: Option<Vec<f64>>,
+    /// Dynamic bodies are held in place until this time, s (e.g. while the water settles).
+    #[serde(default)]
+    pub release_time: f64,
+    #[serde(default)]
+    pub contact: ContactSection,
+    /// Deformable links: shape matching.
+    #[serde(default)]
+    pub msm: MsmSection,
+    /// Dynamic bodies: a constant applied wrench (a thruster), world frame, N and N·m about the
+    /// centre of mass.
+    #[serde(default)]
+    pub applied_force: Option<Vec<f64>>,
+    #[serde(default)]
+    pub applied_torque: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSection {
+    /// Position, m, world [x, y, z].
+    #[serde(default = "zero3")]
+    pub xyz: Vec<f64>,
+    /// Roll, pitch, yaw, rad (URDF convention).
+    #[serde(default = "zero3")]
+    pub rpy: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSection {
+    #[serde(default)]
+    pub kind: Option<LinkKind>,
+    #[serde(default)]
+    pub density: Option<f64>,
+    #[serde(default)]
+    pub fluid: Option<bool>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointMotion {
+    /// rad or m.
+    pub amplitude: f64,
+    /// Hz.
+    pub frequency: f64,
+    /// rad.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSection {
+    /// Coefficient of restitution in [0, 1].
+    #[serde(default = "default_restitution")]
+    pub restitution: f64,
+    /// Coulomb friction coefficient, ≥ 0.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+}
+
+impl Default for ContactSection {
+    fn default() -> Self {
+        Self {
+            restitution: default_restitution(),
+            friction: default_friction(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MsmSection {
+    /// Stiffness α in (0, 1].
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+    /// Cluster radius, m; absent = one cluster (the paper's eq. 8-9).
+    #[serde(default)]
+    pub cluster_radius: Option<f64>,
+    /// Linear modes β in [0, 1]; 0 = off.
+    #[serde(default)]
+    pub linear_beta: f64,
+    /// Damping of motion relative to the best-fit rigid motion, 1/s.
+    #[serde(default)]
+    pub damping: f64,
+    /// Particles inside this box (link frame, m) are pinned to the body's drive.
+    #[serde(default)]
+    pub pinned: Option<BlockSection>,
+}
+
+impl Default for MsmSection {
+    fn default() -> Self {
+        Self {
+            alpha: default_alpha(),
+            cluster_radius: None,
+            linear_beta: 0.0,
+            damping: 0.0,
+            pinned: None,
+        }
+    }
+}
+
+fn default_link_kind() -> LinkKind {
+    LinkKind::Fixed
+}
+fn yes() -> bool {
+    true
+}
+fn zero3() -> Vec<f64> {
+    vec![0.0; 3]
+}
+fn default_restitution() -> f64 {
+    0.2
+}
+fn default_friction() -> f64 {
+    0.3
+}
+fn default_alpha() -> f64 {
+    0.5
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -331,6 +507,11 @@ impl Scene {
                     return Err((f("max"), "must exceed min along every axis".into()));
                 }
             }
+            if let Some(v) = &b.velocity {
+                if self.vector(v).is_none() || v.iter().any(|c| !c.is_finite()) {
+                    return Err((f("velocity"), self.vector_shape().into()));
+                }
+            }
         }
         if !(self.settle.time.is_finite() && self.settle.time >= 0.0) {
             return e("settle.time", "must be ≥ 0 (s)");
@@ -338,11 +519,9 @@ impl Scene {
         if !(self.settle.damping.is_finite() && self.settle.damping >= 0.0) {
             return e("settle.damping", "must be ≥ 0 (1/s)");
         }
-        if self.bodies.as_ref().is_some_and(|b| !b.is_null()) {
-            return e(
-                "bodies",
-                "bodies are not supported by this version of fluid_node yet",
-            );
+        for (i, b) in self.bodies.iter().enumerate() {
+            b.validate()
+                .map_err(|(f, m)| (format!("bodies[{i}].{f}"), m))?;
         }
         if self.turbulence.as_ref().is_some_and(|b| !b.is_null()) {
             return e(
@@ -359,6 +538,83 @@ impl Scene {
         } else {
             "must be [x, y, z]"
         }
+    }
+}
+
+impl BodySection {
+    fn validate(&self) -> Result<(), (String, String)> {
+        let e = |f: &str, m: String| Err((f.to_string(), m));
+        let three = |f: &str, v: &[f64]| -> Result<(), (String, String)> {
+            if v.len() == 3 && v.iter().all(|c| c.is_finite()) {
+                Ok(())
+            } else {
+                Err((
+                    f.to_string(),
+                    "must be three finite numbers [x, y, z]".into(),
+                ))
+            }
+        };
+        if self.name.is_empty() {
+            return e("name", "must not be empty".into());
+        }
+        three("pose.xyz", &self.pose.xyz)?;
+        three("pose.rpy", &self.pose.rpy)?;
+        for (f, v) in [
+            ("velocity", &self.velocity),
+            ("angular_velocity", &self.angular_velocity),
+            ("applied_force", &self.applied_force),
+            ("applied_torque", &self.applied_torque),
+        ] {
+            if let Some(v) = v {
+                three(f, v)?;
+            }
+        }
+        let dens = |f: &str, d: Option<f64>| match d {
+            Some(d) if !(d.is_finite() && d > 0.0) => Err((
+                f.to_string(),
+                format!("must be a positive density (kg/m³), got {d}"),
+            )),
+            _ => Ok(()),
+        };
+        dens("density", self.density)?;
+        for (name, l) in &self.links {
+            dens(&format!("links.{name}.density"), l.density)?;
+        }
+        if !(self.release_time.is_finite() && self.release_time >= 0.0) {
+            return e("release_time", "must be ≥ 0 (s)".into());
+        }
+        if !(0.0..=1.0).contains(&self.contact.restitution) {
+            return e("contact.restitution", "must lie in [0, 1]".into());
+        }
+        if !(self.contact.friction.is_finite() && self.contact.friction >= 0.0) {
+            return e("contact.friction", "must be ≥ 0".into());
+        }
+        let m = &self.msm;
+        if !(m.alpha > 0.0 && m.alpha <= 1.0) {
+            return e("msm.alpha", "must lie in (0, 1]".into());
+        }
+        if let Some(r) = m.cluster_radius {
+            if !(r.is_finite() && r > 0.0) {
+                return e("msm.cluster_radius", "must be a positive length (m)".into());
+            }
+        }
+        if !(0.0..=1.0).contains(&m.linear_beta) {
+            return e("msm.linear_beta", "must lie in [0, 1]".into());
+        }
+        if !(m.damping.is_finite() && m.damping >= 0.0) {
+            return e("msm.damping", "must be ≥ 0 (1/s)".into());
+        }
+        for (j, jm) in &self.joint_motion {
+            if !(jm.amplitude.is_finite() && jm.frequency.is_finite() && jm.phase.is_finite()) {
+                return e(&format!("joint_motion.{j}"), "must be finite".into());
+            }
+        }
+        for (j, q) in &self.joints {
+            if !q.is_finite() {
+                return e(&format!("joints.{j}"), "must be finite".into());
+            }
+        }
+        Ok(())
     }
 }
 

@@ -1,6 +1,7 @@
 //! Scenes: YAML files parsed into typed, validated configuration, then built into a `World`.
 //! Raw values (scene file, later command-line overrides) never reach the solver.
 
+pub mod bodies;
 pub mod build;
 pub mod config;
 

@@ -297,9 +297,11 @@ pub fn wall_pressure<const D: usize>(
 
 /// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and
 /// `non_pressure_accelerations`): the reaction of the pressure and viscous
-/// accelerations the wall gives each fluid neighbour, times its mass.
+/// accelerations the wall gives each fluid neighbour, times its mass. Particles before `from`
+/// are left alone (the tank's faces, when only bodies need forces).
 pub fn reaction_forces<const D: usize>(
     walls: &mut Boundary<D>,
+    from: usize,
     fluid: &Fluid<D>,
     bf: &NeighbourLists,
     kernel: &CubicSpline<D>,
@@ -309,12 +311,12 @@ pub fn reaction_forces<const D: usize>(
     let rho0 = fluid.rest_density;
     let m = fluid.mass;
     let (x, v, psi, pw) = (&walls.x, &walls.v, &walls.psi, &walls.pressure);
-    walls
-        .force
+    walls.force[from..]
         .par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(b, f)| {
+            let b = b + from;
             let xb = &x[b];
             let mut acc = Vect::<D>::zeros();
             for &i in bf.of(b) {

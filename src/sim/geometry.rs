@@ -6,12 +6,22 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     /// Full edge lengths along the part's x, y, z.
-    Box { size: Vector3<f64> },
-    Sphere { radius: f64 },
+    Box {
+        size: Vector3<f64>,
+    },
+    Sphere {
+        radius: f64,
+    },
     /// Axis along the part's z (URDF convention), centred on the origin.
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        radius: f64,
+        length: f64,
+    },
     /// Axis along z; `length` is the cylindrical part between the two hemisphere centres.
-    Capsule { radius: f64, length: f64 },
+    Capsule {
+        radius: f64,
+        length: f64,
+    },
     /// Triangle mesh, already scaled; triangles counter-clockwise seen from outside.
     Mesh {
         vertices: Vec<Point3<f64>>,

@@ -1,6 +1,7 @@
 //! The physics: a library with no ROS, no files and no clocks in it. `World::step` reads as the
 //! paper's pipeline (Shao et al., Fig. 2); each stage lives in a file named for it.
 
+pub mod bodies;
 pub mod boundary;
 pub mod domain;
 pub mod fluid;

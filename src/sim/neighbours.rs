@@ -33,7 +33,6 @@ impl NeighbourLists {
         self.ranges.resize(n, (0, 0));
         let h2 = h * h;
         let period: [Real; D] = std::array::from_fn(|k| domain.length(k));
-        let inv_period: [Real; D] = std::array::from_fn(|k| 1.0 / domain.length(k));
         let periodic = domain.periodic;
         self.chunks
             .par_iter_mut()
@@ -59,10 +58,19 @@ impl NeighbourLists {
                                 let xk = xi[k];
                                 let ax = &c.axis[k][q0..q1];
                                 if periodic[k] {
-                                    let (l, il) = (period[k], inv_period[k]);
+                                    // Both ends are wrapped into the period, so one image
+                                    // shift at most; selects, not round() (a libm call on
+                                    // baseline x86-64 that kept this loop scalar).
+                                    let (l, half) = (period[k], 0.5 * period[k]);
                                     for (v, &a) in d2[..m].iter_mut().zip(ax) {
                                         let d = xk - a;
-                                        let d = d - l * (d * il).round();
+                                        let d = if d > half {
+                                            d - l
+                                        } else if d < -half {
+                                            d + l
+                                        } else {
+                                            d
+                                        };
                                         *v += d * d;
                                     }
                                 } else {

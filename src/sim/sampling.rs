@@ -1,1 +1,441 @@
-//! Boundary sampling (helper writes this).
+//! Boundary particles of URDF links (Akinci et al. 2012, "Versatile rigid-fluid coupling for
+//! incompressible SPH", §3), sampled the way the tank walls are: layers at depth (l + ½)·r0 below
+//! the geometric surface, so the outermost layer sits r0/2 inside the solid and the volume the
+//! particles displace equals the geometric volume.
+//!
+//! - Primitives are sampled by exact layered surfaces (`layers_primitive`): a box by a lattice
+//!   aligned to its own axes, a sphere by Fibonacci points on concentric spheres, a cylinder and
+//!   a capsule by rings. In 2D (the vertical x–z plane) the y = 0 cross-section is sampled
+//!   exactly where it is a rectangle, a disc or a stadium (`section`).
+//! - Triangle meshes, and any cross-section not covered exactly, by a lattice of spacing ≈ r0
+//!   keeping the points whose depth (−signed distance) lies in the band (`lattice_solid`).
+//! - Mass properties and volumes of the same geometry (`mass_properties`).
+//!
+//! Everything here is in the link frame, in metres; output order is deterministic.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use super::geometry::{Part, Shape};
+
+mod lattice_solid;
+mod layers_primitive;
+mod mass_properties;
+mod section;
+#[cfg(test)]
+mod tests;
+
+pub use mass_properties::{mass_properties, volume};
+
+use lattice_solid::{MeshSolid, Solid};
+use section::Section;
+
+/// Boundary particles of one link.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sampled {
+    /// Particle positions in the link frame (m). In 2D every point has y = 0 exactly.
+    pub points: Vec<Point3<f64>>,
+    /// Things the user should know (thin parts, open meshes), each naming the link.
+    pub warnings: Vec<String>,
+}
+
+/// Why a link could not be sampled. Every message names the link.
+#[derive(Debug, thiserror::Error)]
+pub enum SampleError {
+    #[error("link '{link}': sampling gave no particles (the body is smaller than one particle, or in 2D it misses the y = 0 plane)")]
+    Empty { link: String },
+    #[error("link '{link}': part {part}: {reason}")]
+    InvalidShape {
+        link: String,
+        part: usize,
+        reason: String,
+    },
+    #[error("link '{link}': {reason}")]
+    InvalidParameter { link: String, reason: String },
+}
+
+/// Boundary particles of a rigid link: layers at depth (l + ½)·r0 below the geometric surface,
+/// l = 0, 1, … while the depth is below `band` (a band of thickness `band` inward, as for the
+/// tank walls; band = h typically). `r0`, `band` in metres; `dim` is 2 (the y = 0 section in
+/// the x–z plane) or 3.
+///
+/// Guarantees: primitives are sampled exactly (see the module doc); lattice-sampled meshes keep
+/// depths in (0, band). Points of one part lying deeper than r0/2 inside another part are
+/// dropped, and so is any point closer than r0/2 to one already kept. A part thinner than r0
+/// gets a single closed layer and a warning; an open mesh gets points on its triangles and a
+/// warning. Same input, same points in the same order.
+pub fn sample_surface(
+    parts: &[Part],
+    r0: f64,
+    band: f64,
+    dim: usize,
+    link: &str,
+) -> Result<Sampled, SampleError> {
+    if !(band.is_finite() && band > 0.0) {
+        return Err(SampleError::InvalidParameter {
+            link: link.to_owned(),
+            reason: format!("band must be positive and finite, got {band}"),
+        });
+    }
+    sample(parts, r0, Some(band), dim, link)
+}
+
+/// Particles through the whole volume of a deformable link (all depths), with the same
+/// outermost layer at r0/2 below the surface as [`sample_surface`].
+pub fn sample_volume(
+    parts: &[Part],
+    r0: f64,
+    dim: usize,
+    link: &str,
+) -> Result<Sampled, SampleError> {
+    sample(parts, r0, None, dim, link)
+}
+
+/// Signed distance (m) from a link-frame point to the union of the parts' surfaces; negative
+/// inside. Exact for primitives outside the union and inside a single part; inside overlapping
+/// parts it is the minimum of the parts' distances. Open meshes give an unsigned distance (they
+/// have no inside). This is the 3D distance: for a 2D scene pass y = 0 points, or use
+/// [`LinkSdf`] with dim = 2 for the distance within the cross-section. Builds the meshes'
+/// acceleration structures on every call: for many points, build a [`LinkSdf`] once.
+pub fn signed_distance(parts: &[Part], p: &Point3<f64>) -> f64 {
+    LinkSdf::new(parts, 3).distance(p)
+}
+
+/// True when the mesh is closed: every edge is shared by exactly two triangles. Vertices at the
+/// same position count as one (mesh files often repeat them per triangle).
+pub fn is_closed(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> bool {
+    use std::collections::HashMap;
+    if triangles.is_empty() {
+        return false;
+    }
+    let mut canon: HashMap<[u64; 3], u32> = HashMap::new();
+    let ids: Vec<u32> = vertices
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+            *canon.entry(key).or_insert(i as u32)
+        })
+        .collect();
+    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in triangles {
+        if t.iter().any(|&i| i as usize >= vertices.len()) {
+            return false;
+        }
+        for e in 0..3 {
+            let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
+            if a == b {
+                continue; // degenerate edge
+            }
+            *edges.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    edges.values().all(|&n| n == 2)
+}
+
+/// Signed distance to a link's geometry, prepared once for many queries.
+pub struct LinkSdf {
+    parts: Vec<PartSdf>,
+}
+
+enum PartSdf {
+    Primitive {
+        origin: Isometry3<f64>,
+        shape: Shape,
+    },
+    Mesh {
+        origin: Isometry3<f64>,
+        mesh: Box<MeshSolid>,
+    },
+    Section(Section),
+}
+
+impl LinkSdf {
+    /// `dim` = 3: the solid union; `dim` = 2: the union of the y = 0 cross-sections, with the
+    /// distance measured within the x–z plane (the y coordinate of a query is ignored).
+    /// Invalid parts (degenerate meshes, non-positive sizes) are skipped.
+    pub fn new(parts: &[Part], dim: usize) -> Self {
+        let parts = parts
+            .iter()
+            .filter(|p| validate_part(p).is_ok())
+            .map(|p| PartSdf::new(p, dim))
+            .collect();
+        Self { parts }
+    }
+
+    /// Signed distance (m); negative inside; +∞ with no valid part.
+    pub fn distance(&self, p: &Point3<f64>) -> f64 {
+        (0..self.parts.len())
+            .map(|i| self.part_distance(i, p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn part_distance(&self, i: usize, p: &Point3<f64>) -> f64 {
+        match &self.parts[i] {
+            PartSdf::Primitive { origin, shape } => {
+                primitive_distance(shape, &origin.inverse_transform_point(p))
+            }
+            PartSdf::Mesh { origin, mesh } => mesh.distance(&origin.inverse_transform_point(p)),
+            PartSdf::Section(s) => s.distance(p),
+        }
+    }
+}
+
+impl PartSdf {
+    fn new(part: &Part, dim: usize) -> Self {
+        if dim == 2 {
+            return PartSdf::Section(Section::of(part));
+        }
+        match &part.shape {
+            Shape::Mesh {
+                vertices,
+                triangles,
+            } => PartSdf::Mesh {
+                origin: part.origin,
+                mesh: Box::new(MeshSolid::new(vertices, triangles)),
+            },
+            shape => PartSdf::Primitive {
+                origin: part.origin,
+                shape: shape.clone(),
+            },
+        }
+    }
+}
+
+/// Exact signed distance to a primitive, in its own frame. Meshes are not handled here.
+fn primitive_distance(shape: &Shape, q: &Point3<f64>) -> f64 {
+    match shape {
+        Shape::Box { size } => box_distance(&(size * 0.5), &q.coords),
+        Shape::Sphere { radius } => q.coords.norm() - radius,
+        Shape::Cylinder { radius, length } => {
+            let d = [q.xy().coords.norm() - radius, q.z.abs() - 0.5 * length];
+            let outside = (d[0].max(0.0).powi(2) + d[1].max(0.0).powi(2)).sqrt();
+            outside + d[0].max(d[1]).min(0.0)
+        }
+        Shape::Capsule { radius, length } => {
+            let z = q.z.clamp(-0.5 * length, 0.5 * length);
+            (q.coords - Vector3::new(0.0, 0.0, z)).norm() - radius
+        }
+        Shape::Mesh { .. } => f64::INFINITY,
+    }
+}
+
+fn box_distance(half: &Vector3<f64>, q: &Vector3<f64>) -> f64 {
+    let d = q.abs() - half;
+    d.map(|x| x.max(0.0)).norm() + d.max().min(0.0)
+}
+
+fn validate_part(part: &Part) -> Result<(), String> {
+    let positive = |name: &str, x: f64| {
+        if x.is_finite() && x > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{name} must be positive and finite, got {x}"))
+        }
+    };
+    match &part.shape {
+        Shape::Box { size } => {
+            positive("box size x", size.x)?;
+            positive("box size y", size.y)?;
+            positive("box size z", size.z)
+        }
+        Shape::Sphere { radius } => positive("sphere radius", *radius),
+        Shape::Cylinder { radius, length } => {
+            positive("cylinder radius", *radius)?;
+            positive("cylinder length", *length)
+        }
+        Shape::Capsule { radius, length } => {
+            positive("capsule radius", *radius)?;
+            if length.is_finite() && *length >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("capsule length must be ≥ 0, got {length}"))
+            }
+        }
+        Shape::Mesh {
+            vertices,
+            triangles,
+        } => {
+            if triangles.is_empty() {
+                return Err("mesh has no triangles".into());
+            }
+            if vertices
+                .iter()
+                .any(|v| !v.coords.iter().all(|x| x.is_finite()))
+            {
+                return Err("mesh has a non-finite vertex".into());
+            }
+            if triangles
+                .iter()
+                .flatten()
+                .any(|&i| i as usize >= vertices.len())
+            {
+                return Err(format!(
+                    "mesh triangle index out of range ({} vertices)",
+                    vertices.len()
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Number of layers l = 0, 1, … with (l + ½)·r0 < band (at least one).
+fn layer_count(r0: f64, band: f64) -> usize {
+    ((band / r0 - 0.5 - 1e-9).ceil().max(1.0)) as usize
+}
+
+/// What one part's sampler reports besides its points.
+#[derive(Default)]
+struct PartNotes {
+    /// Thickness (m) of a part sampled as a single layer because it is thinner than r0.
+    thin: Option<f64>,
+    /// Surface samples of a mesh that had no particle near them and were added.
+    thin_region_added: usize,
+    open: bool,
+}
+
+fn sample(
+    parts: &[Part],
+    r0: f64,
+    band: Option<f64>,
+    dim: usize,
+    link: &str,
+) -> Result<Sampled, SampleError> {
+    let bad = |reason: String| SampleError::InvalidParameter {
+        link: link.to_owned(),
+        reason,
+    };
+    if !(r0.is_finite() && r0 > 0.0) {
+        return Err(bad(format!(
+            "particle spacing r0 must be positive, got {r0}"
+        )));
+    }
+    if dim != 2 && dim != 3 {
+        return Err(bad(format!("dim must be 2 or 3, got {dim}")));
+    }
+    for (i, part) in parts.iter().enumerate() {
+        validate_part(part).map_err(|reason| SampleError::InvalidShape {
+            link: link.to_owned(),
+            part: i,
+            reason,
+        })?;
+    }
+    let n_layers = band.map_or(usize::MAX, |b| layer_count(r0, b));
+    // Lattice-sampled parts keep depths below the last layer's cell boundary, and below band.
+    let cutoff = band.map_or(f64::INFINITY, |b| b.min(n_layers as f64 * r0));
+
+    let sdf = LinkSdf::new(parts, dim);
+    let mut warnings = Vec::new();
+    let mut per_part = Vec::with_capacity(parts.len());
+    for (i, part) in parts.iter().enumerate() {
+        let (points, notes) = match &sdf.parts[i] {
+            PartSdf::Section(s) => s.sample(r0, n_layers, cutoff),
+            PartSdf::Mesh { origin, mesh } => {
+                let (pts, notes) = mesh.sample(r0, cutoff);
+                (pts.iter().map(|p| origin * p).collect(), notes)
+            }
+            PartSdf::Primitive { origin, shape } => {
+                let (pts, notes) = layers_primitive::sample_3d(shape, r0, n_layers);
+                (pts.iter().map(|p| origin * p).collect(), notes)
+            }
+        };
+        let kind = shape_name(&part.shape);
+        if let Some(t) = notes.thin {
+            warnings.push(format!(
+                "link '{link}': part {i} ({kind}) is {t:.4e} m thick, thinner than r0 = {r0:.4e} m; sampled as a single layer"
+            ));
+        }
+        if notes.thin_region_added > 0 {
+            warnings.push(format!(
+                "link '{link}': part {i} ({kind}) has regions thinner than r0 = {r0:.4e} m; {} particles added there as a single layer",
+                notes.thin_region_added
+            ));
+        }
+        if notes.open {
+            warnings.push(format!(
+                "link '{link}': part {i} ({kind}) is not closed; sampled on its surface only (one layer on its triangles, depth 0)"
+            ));
+        }
+        per_part.push(points);
+    }
+
+    // The union: drop what lies deeper than r0/2 inside another part, then near-duplicates.
+    let mut grid = DedupGrid::new(0.5 * r0);
+    let mut points = Vec::new();
+    for (i, pts) in per_part.iter().enumerate() {
+        for p in pts {
+            let interior = (0..parts.len())
+                .any(|j| j != i && sdf.part_distance(j, p) < -0.5 * r0 * (1.0 + 1e-9));
+            if !interior && grid.insert_if_far(p) {
+                points.push(*p);
+            }
+        }
+    }
+    if points.is_empty() {
+        return Err(SampleError::Empty {
+            link: link.to_owned(),
+        });
+    }
+    Ok(Sampled { points, warnings })
+}
+
+fn shape_name(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Box { .. } => "box",
+        Shape::Sphere { .. } => "sphere",
+        Shape::Cylinder { .. } => "cylinder",
+        Shape::Capsule { .. } => "capsule",
+        Shape::Mesh { .. } => "mesh",
+    }
+}
+
+/// A hash grid that keeps a point only when no kept point is closer than `min_dist`.
+struct DedupGrid {
+    cell: f64,
+    min_dist: f64,
+    cells: std::collections::HashMap<[i64; 3], Vec<Point3<f64>>>,
+}
+
+impl DedupGrid {
+    fn new(min_dist: f64) -> Self {
+        Self {
+            cell: min_dist,
+            min_dist,
+            cells: Default::default(),
+        }
+    }
+
+    fn key(&self, p: &Point3<f64>) -> [i64; 3] {
+        [0, 1, 2].map(|k| (p[k] / self.cell).floor() as i64)
+    }
+
+    fn near(&self, p: &Point3<f64>, dist: f64) -> bool {
+        let k = self.key(p);
+        let reach = (dist / self.cell).ceil() as i64;
+        for dx in -reach..=reach {
+            for dy in -reach..=reach {
+                for dz in -reach..=reach {
+                    if let Some(v) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
+                        if v.iter().any(|q| (q - p).norm_squared() < dist * dist) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    fn insert(&mut self, p: &Point3<f64>) {
+        let k = self.key(p);
+        self.cells.entry(k).or_default().push(*p);
+    }
+
+    fn insert_if_far(&mut self, p: &Point3<f64>) -> bool {
+        if self.near(p, self.min_dist) {
+            return false;
+        }
+        self.insert(p);
+        true
+    }
+}

@@ -1,6 +1,7 @@
 //! The world and its time step. `step` runs the paper's pipeline (Fig. 2) in order; each stage is
 //! a call into the file named for it. Stages a scene does not use cost nothing.
 
+use super::bodies::Bodies;
 use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
 use super::fluid::{compute_density, Fluid, Neighbourhood};
@@ -86,7 +87,13 @@ pub struct World<const D: usize> {
     pub kernel: CubicSpline<D>,
     pub domain: Domain<D>,
     pub fluid: Fluid<D>,
+    /// Boundary particles: the tank's walls, then each body's particles.
     pub walls: Boundary<D>,
+    pub bodies: Bodies,
+    /// γ of the boundary volumes (see `band_weight`).
+    gamma: Real,
+    /// Body particles' boundary neighbours, for their volumes as bodies move.
+    body_bb: NeighbourLists,
     fluid_grid: Grid<D>,
     wall_grid: Grid<D>,
     ff: NeighbourLists,
@@ -104,6 +111,8 @@ pub struct World<const D: usize> {
     last_max_speed: Real,
     /// Fluid particles removed at build time because they lay inside a wall.
     pub removed_at_spawn: usize,
+    /// What the set-up warns about (thin parts, open meshes), for the user to see.
+    pub warnings: Vec<String>,
     pub last: StepStats,
 }
 
@@ -116,6 +125,7 @@ impl<const D: usize> World<D> {
         domain: Domain<D>,
         fluid_positions: Vec<Vect<D>>,
         mut walls: Boundary<D>,
+        mut bodies: Bodies,
     ) -> Result<Self, WorldError> {
         let kernel = CubicSpline::<D>::new(params.support);
         let h = params.support;
@@ -139,6 +149,7 @@ impl<const D: usize> World<D> {
         let mass = params.rest_density / lattice_w_sum(&kernel, params.spacing);
         let layers = (h / params.spacing).ceil() as usize;
         let gamma = band_weight(&kernel, params.spacing, layers);
+        bodies.attach_dim(&mut walls, &domain);
         walls.compute_volumes(&kernel, &domain, params.rest_density, gamma);
         let margin = 4.0 * h;
         let fluid_grid = Grid::new(&domain, h, margin)?;
@@ -152,6 +163,9 @@ impl<const D: usize> World<D> {
             domain,
             fluid,
             walls,
+            bodies,
+            gamma,
+            body_bb: NeighbourLists::default(),
             fluid_grid,
             wall_grid,
             ff: NeighbourLists::default(),
@@ -164,6 +178,7 @@ impl<const D: usize> World<D> {
             steps: 0,
             last_max_speed: 0.0,
             removed_at_spawn: removed,
+            warnings: Vec::new(),
             last: StepStats::default(),
         })
     }
@@ -201,6 +216,47 @@ impl<const D: usize> World<D> {
         )
     }
 
+    /// 2D forces are per unit depth; this makes them N (depth_2d), 1 in 3D.
+    pub fn depth_scale(&self) -> f64 {
+        if D == 2 {
+            self.params.depth_2d as f64
+        } else {
+            1.0
+        }
+    }
+
+    /// Index of the first body particle in `walls` (its length when there are no bodies).
+    pub fn first_body_particle(&self) -> usize {
+        self.bodies
+            .list
+            .first()
+            .map_or(self.walls.len(), |b| b.range.start)
+    }
+
+    /// Akinci volumes of the body particles at their current positions (walls do not move).
+    fn update_body_volumes(&mut self) {
+        let from = self.first_body_particle();
+        let h = self.params.support;
+        let (k, dom) = (&self.kernel, &self.domain);
+        self.body_bb
+            .build(&self.walls.x[from..], &self.wall_grid, dom, h);
+        let x = &self.walls.x;
+        let nl = &self.body_bb;
+        let c = self.gamma * self.params.rest_density;
+        self.walls.psi[from..]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, psi)| {
+                let xb = &x[from + i];
+                let s: Real = nl
+                    .of(i)
+                    .iter()
+                    .map(|&j| k.w(dom.delta(xb, &x[j as usize]).norm()))
+                    .sum();
+                *psi = c / s;
+            });
+    }
+
     /// Force by the fluid on each wall group (tank face), N; in 2D per unit depth × `depth_2d`.
     /// Valid when `wall_forces` is on; from the last step.
     pub fn wall_group_forces(&self) -> Vec<[f64; D]> {
@@ -236,6 +292,16 @@ impl<const D: usize> World<D> {
         };
 
         // Neighbourhoods (and, every few steps, a memory reorder along a Morton curve).
+        // 2a. Bodies place their particles for this step (coupling time).
+        let t0 = Instant::now();
+        let moving = !self.bodies.is_empty() && self.bodies.any_moving();
+        if moving {
+            self.bodies
+                .place(&mut self.walls, &self.domain, self.time, dt as f64);
+            self.wall_grid.rebuild(&self.walls.x);
+            self.update_body_volumes();
+        }
+        let place_ms = ms(t0);
         let t0 = Instant::now();
         if self.steps.is_multiple_of(REORDER_EVERY) {
             let perm = self.fluid_grid.morton_permutation(&self.fluid.x);
@@ -326,12 +392,19 @@ impl<const D: usize> World<D> {
         st.hit_max_iterations = report.hit_max_iterations;
         st.pressure_ms = ms(t0);
 
-        // 2. Coupling: forces back onto the walls (and, later, bodies).
+        // 2. Coupling: forces back onto the walls and bodies.
         let t0 = Instant::now();
-        if self.params.wall_forces {
+        let first_body = self.first_body_particle();
+        if self.params.wall_forces || first_body < self.walls.len() {
             self.walls.pressure.copy_from_slice(&self.wall_pressure);
+            let from = if self.params.wall_forces {
+                0
+            } else {
+                first_body
+            };
             reaction_forces(
                 &mut self.walls,
+                from,
                 &self.fluid,
                 &self.bf,
                 &self.kernel,
@@ -339,7 +412,11 @@ impl<const D: usize> World<D> {
                 &terms,
             );
         }
-        st.coupling_ms = ms(t0);
+        let depth = self.depth_scale();
+        if !self.bodies.is_empty() {
+            self.bodies.wrenches(&self.walls, depth);
+        }
+        st.coupling_ms = ms(t0) + place_ms;
 
         // 7. Velocities and positions (symplectic Euler).
         let t0 = Instant::now();
@@ -378,6 +455,19 @@ impl<const D: usize> World<D> {
         }) == 0.0;
         st.max_speed = vmax2.sqrt() as Real;
         st.integrate_ms = ms(t0);
+        let t0 = Instant::now();
+        if !self.bodies.is_empty() {
+            self.bodies.advance(
+                &self.walls,
+                &self.domain,
+                &self.params.gravity,
+                self.params.spacing as f64,
+                self.time,
+                dt as f64,
+                depth,
+            );
+            st.coupling_ms += ms(t0);
+        }
 
         self.time += dt as f64;
         self.steps += 1;

@@ -1,0 +1,29 @@
+# No leak: a plate one particle spacing thick (urdf/paddle_thin.urdf), face-on to its motion,
+# towed at 2 m/s for 1 s through water in a tank periodic along the tow (x). No fluid particle
+# may change side of the plate's mid-plane inside its outline.
+dim: 3
+fluid:
+  spacing: 0.01
+  rest_density: 1000
+  viscosity: 0.001
+  xsph: 0.01
+solver:
+  method: pcisph
+  eta: 0.001
+time:
+  dt: 0.001
+  duration: 1.0
+gravity: [0, 0, -9.81]
+tank:
+  min: [0, 0, 0]
+  max: [0.4, 0.24, 0.3]
+  periodic: [x]
+fluid_blocks:
+  - min: [0, 0, 0]
+    max: [0.4, 0.24, 0.24]
+bodies:
+  - name: plate
+    urdf: package://fluid_node/plate.urdf
+    pose: {xyz: [0.1, 0.12, 0.12]}
+    kind: kinematic
+    velocity: [2.0, 0, 0]

@@ -1,0 +1,126 @@
+//! Measurements on bodies: settled buoyancy against Archimedes, and leaks through a thin plate.
+
+use crate::sim::bodies::{from_sim, Body};
+use crate::sim::World;
+use nalgebra::Vector3;
+
+/// Averages a body's fluid wrench over time and compares it with ρ0·g·V.
+#[derive(Default)]
+pub struct BuoyancyAverager {
+    force: Vector3<f64>,
+    torque: Vector3<f64>,
+    n: usize,
+}
+
+pub struct BuoyancyReport {
+    /// |F̄_up − ρ0 g V| / (ρ0 g V).
+    pub buoyancy_error: f64,
+    /// |τ̄| about the centre of buoyancy / (ρ0 g V · body size).
+    pub torque_error: f64,
+    pub force: Vector3<f64>,
+    pub expected: f64,
+}
+
+impl BuoyancyAverager {
+    /// Adds the current wrench of body `k`, its torque taken about `centre` (world).
+    pub fn add<const D: usize>(&mut self, w: &World<D>, k: usize, centre: &Vector3<f64>) {
+        let b = &w.bodies.list[k];
+        let o = b.pose.translation.vector;
+        // τ about c = τ about o − (c − o) × F.
+        let t = b.wrench.torque - (centre - o).cross(&b.wrench.force);
+        self.force += b.wrench.force;
+        self.torque += t;
+        self.n += 1;
+    }
+
+    pub fn report<const D: usize>(&self, w: &World<D>, k: usize) -> BuoyancyReport {
+        let b = &w.bodies.list[k];
+        let n = self.n.max(1) as f64;
+        let (f, t) = (self.force / n, self.torque / n);
+        let g = from_sim::<D>(&w.params.gravity);
+        let expected = w.params.rest_density as f64 * g.norm() * b.volume;
+        let up = -g.normalize();
+        BuoyancyReport {
+            buoyancy_error: (f.dot(&up) - expected).abs() / expected,
+            torque_error: t.norm() / (expected * body_size(b)),
+            force: f,
+            expected,
+        }
+    }
+}
+
+/// Largest extent of a body's particles, m.
+pub fn body_size(b: &Body) -> f64 {
+    let p = b.particle_positions();
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for x in &p {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+    }
+    (hi - lo).max()
+}
+
+/// Counts fluid particles that change side of a plate's mid-plane inside its outline.
+pub struct LeakTracker {
+    /// Which side of the plate each particle (by id) was on, while inside the outline.
+    side: Vec<i8>,
+    /// Half extents of the outline in the plate frame's y and z, m.
+    half: [f64; 2],
+    pub leaks: usize,
+}
+
+impl LeakTracker {
+    /// A plate whose normal is its link x axis, with outline half extents (y, z) in its frame.
+    pub fn new(half_y: f64, half_z: f64) -> Self {
+        Self {
+            side: Vec::new(),
+            half: [half_y, half_z],
+            leaks: 0,
+        }
+    }
+
+    pub fn update<const D: usize>(&mut self, w: &World<D>, body: usize) {
+        let b = &w.bodies.list[body];
+        let inv = b.pose.inverse();
+        let period_x = if w.domain.periodic[0] {
+            w.domain.length(0) as f64
+        } else {
+            f64::INFINITY
+        };
+        let n = w
+            .fluid
+            .id
+            .iter()
+            .map(|&i| i as usize + 1)
+            .max()
+            .unwrap_or(0);
+        if self.side.len() < n {
+            self.side.resize(n, 0);
+        }
+        for (x, &id) in w.fluid.x.iter().zip(&w.fluid.id) {
+            let mut p = from_sim::<D>(x);
+            // Nearest periodic image to the plate along x.
+            let dx = p.x - b.pose.translation.vector.x;
+            if period_x.is_finite() {
+                p.x -= period_x * (dx / period_x).round();
+            }
+            let l = inv * nalgebra::Point3::from(p);
+            let inside = if D == 2 {
+                l.z.abs() < self.half[1]
+            } else {
+                l.y.abs() < self.half[0] && l.z.abs() < self.half[1]
+            };
+            let s = &mut self.side[id as usize];
+            if !inside || l.x.abs() > 0.25 * period_x.min(1.0) {
+                *s = 0;
+                continue;
+            }
+            let now = if l.x > 0.0 { 1 } else { -1 };
+            if *s != 0 && *s != now {
+                self.leaks += 1;
+            }
+            *s = now;
+        }
+    }
+}

@@ -1,0 +1,410 @@
+//! Scene `bodies` → simulation bodies: loads each URDF, poses its links by forward kinematics,
+//! samples each link into boundary particles and sets its mass, drive and contact. Also removes
+//! fluid spawned inside a body, and rejects a body outside the tank.
+
+use super::config::{LinkKind, Scene, SceneError};
+use crate::robot::{ros_name, LoadOptions, Robot};
+use crate::sim::bodies::{Bodies, Body, BodyKind, ContactParams, Deformable, Drive};
+use crate::sim::domain::Domain;
+use crate::sim::geometry::Part;
+use crate::sim::sampling;
+use crate::sim::shape_matching::{MsmParams, ShapeMatching};
+use crate::sim::Vect;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The bodies of a scene, with what the fluid set-up needs to know about their shapes.
+pub struct BuiltBodies {
+    pub bodies: Bodies,
+    /// Per body: its geometry (link frame), to clear fluid from it at spawn.
+    pub shapes: Vec<Vec<Part>>,
+    pub warnings: Vec<String>,
+}
+
+/// Directory of this project's URDF files: the default for `package://fluid_node/`.
+pub fn project_urdf_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf")
+}
+
+fn iso(xyz: &[f64], rpy: &[f64]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+fn vec3(v: &Option<Vec<f64>>) -> Vector3<f64> {
+    v.as_ref()
+        .map_or_else(Vector3::zeros, |v| Vector3::new(v[0], v[1], v[2]))
+}
+
+/// Resolves a scene's URDF reference: `package://`, `file://` or relative to the scene file.
+fn resolve_urdf(
+    uri: &str,
+    scene_dir: &Path,
+    packages: &BTreeMap<String, PathBuf>,
+) -> Result<PathBuf, String> {
+    if let Some(rest) = uri.strip_prefix("package://") {
+        let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut searched = Vec::new();
+        if let Some(dir) = packages.get(pkg) {
+            let p = dir.join(rel);
+            if p.is_file() {
+                return Ok(p);
+            }
+            searched.push(p.display().to_string());
+        }
+        for var in ["AMENT_PREFIX_PATH", "ROS_PACKAGE_PATH"] {
+            if let Ok(v) = std::env::var(var) {
+                for prefix in v.split(':').filter(|s| !s.is_empty()) {
+                    let p = if var == "AMENT_PREFIX_PATH" {
+                        Path::new(prefix).join("share").join(pkg).join(rel)
+                    } else {
+                        Path::new(prefix).join(pkg).join(rel)
+                    };
+                    if p.is_file() {
+                        return Ok(p);
+                    }
+                    searched.push(p.display().to_string());
+                }
+            }
+        }
+        return Err(format!(
+            "'{uri}' not found; searched: {}",
+            if searched.is_empty() {
+                "(no package map entry, AMENT_PREFIX_PATH or ROS_PACKAGE_PATH)".into()
+            } else {
+                searched.join(", ")
+            }
+        ));
+    }
+    let p = match uri.strip_prefix("file://") {
+        Some(abs) => PathBuf::from(abs),
+        None => scene_dir.join(uri),
+    };
+    if p.is_file() {
+        Ok(p)
+    } else {
+        Err(format!("'{uri}' not found at {}", p.display()))
+    }
+}
+
+/// Builds every body of `scene` (named `file` in errors).
+pub fn build_bodies<const D: usize>(
+    scene: &Scene,
+    file: &str,
+    domain: &Domain<D>,
+) -> Result<BuiltBodies, SceneError> {
+    let err = |field: String, message: String| SceneError {
+        file: file.to_string(),
+        field,
+        message,
+    };
+    let scene_dir = Path::new(file)
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let mut packages: BTreeMap<String, PathBuf> = BTreeMap::new();
+    packages.insert("fluid_node".into(), project_urdf_dir());
+    for (k, v) in &scene.packages {
+        packages.insert(k.clone(), scene_dir.join(v));
+    }
+    let opts = LoadOptions {
+        package_map: packages.clone(),
+        ..Default::default()
+    };
+    let r0 = scene.fluid.spacing;
+    let h = scene.support();
+    let dim = D;
+    let depth = if D == 2 { scene.depth_2d } else { 1.0 };
+
+    // Robots first: a URDF loaded twice gets its links' names prefixed with the body's name.
+    let mut robots = Vec::new();
+    let mut uses: BTreeMap<PathBuf, usize> = BTreeMap::new();
+    for (i, b) in scene.bodies.iter().enumerate() {
+        let path = resolve_urdf(&b.urdf, &scene_dir, &packages)
+            .map_err(|m| err(format!("bodies[{i}].urdf"), m))?;
+        let robot = Robot::load(&path, &opts)
+            .map_err(|e| err(format!("bodies[{i}].urdf"), e.to_string()))?;
+        *uses.entry(path).or_default() += 1;
+        robots.push(Arc::new(robot));
+    }
+    let paths: Vec<PathBuf> = scene
+        .bodies
+        .iter()
+        .map(|b| resolve_urdf(&b.urdf, &scene_dir, &packages).expect("resolved above"))
+        .collect();
+
+    let mut out = BuiltBodies {
+        bodies: Bodies::default(),
+        shapes: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let mut names = std::collections::BTreeSet::new();
+    for (i, (b, robot)) in scene.bodies.iter().zip(&robots).enumerate() {
+        let field = |f: &str| format!("bodies[{i}].{f}");
+        for j in b.joints.keys().chain(b.joint_motion.keys()) {
+            if !robot.joints.iter().any(|jt| &jt.name == j) {
+                return Err(err(
+                    field(&format!("joints.{j}")),
+                    format!("{}: no joint named '{j}'", robot.file.display()),
+                ));
+            }
+        }
+        for l in b.links.keys() {
+            if robot.link_index(l).is_none() {
+                return Err(err(
+                    field(&format!("links.{l}")),
+                    format!("{}: no link named '{l}'", robot.file.display()),
+                ));
+            }
+        }
+        let twice = uses[&paths[i]] > 1;
+        let base = iso(&b.pose.xyz, &b.pose.rpy);
+        let q0 = b.joints.clone();
+        let poses0 = robot.link_poses(&q0);
+        let moving = !b.joint_motion.is_empty();
+        let (lin, ang) = (vec3(&b.velocity), vec3(&b.angular_velocity));
+        let twist = lin != Vector3::zeros() || ang != Vector3::zeros();
+        for (li, link) in robot.links.iter().enumerate() {
+            let ls = b.links.get(&link.name);
+            let kind = ls.and_then(|l| l.kind).unwrap_or(b.kind);
+            let in_fluid = ls.and_then(|l| l.fluid).unwrap_or(b.fluid);
+            if link.parts.is_empty() || !in_fluid {
+                continue;
+            }
+            let name = if twice {
+                format!("{}_{}", ros_name(&b.name), ros_name(&link.name))
+            } else {
+                ros_name(&link.name)
+            };
+            if !names.insert(name.clone()) {
+                return Err(err(
+                    field("name"),
+                    format!("link name '{name}' is used twice in the scene"),
+                ));
+            }
+            let pose = base * poses0[li];
+            if D == 2 && !planar(&pose) {
+                return Err(err(
+                    field("pose"),
+                    format!(
+                        "{}: link '{}': a 2D scene needs links in the x–z plane (y = 0, rotations about y only)",
+                        robot.file.display(),
+                        link.name
+                    ),
+                ));
+            }
+            let sampled = match kind {
+                LinkKind::Deformable => sampling::sample_volume(&link.parts, r0, dim, &link.name),
+                _ => sampling::sample_surface(&link.parts, r0, h, dim, &link.name),
+            }
+            .map_err(|e| err(field("urdf"), format!("{}: {e}", robot.file.display())))?;
+            out.warnings.extend(
+                sampled
+                    .warnings
+                    .iter()
+                    .map(|w| format!("{}: {w}", robot.file.display())),
+            );
+            let local: Vec<Vector3<f64>> = sampled.points.iter().map(|p| p.coords).collect();
+            let body_kind = match kind {
+                LinkKind::Fixed | LinkKind::Kinematic => BodyKind::Kinematic,
+                LinkKind::Dynamic => BodyKind::Dynamic,
+                LinkKind::Deformable => BodyKind::Deformable,
+            };
+            let mut body = Body::new(name.clone(), body_kind, local, pose);
+            body.contact = ContactParams {
+                restitution: b.contact.restitution,
+                friction: b.contact.friction,
+            };
+            body.hold_until = b.release_time;
+            body.volume = sampling::volume(&link.parts, dim) * depth;
+            body.applied_force = vec3(&b.applied_force);
+            body.applied_torque = vec3(&b.applied_torque);
+            // The drive: kinematic links follow joints and the root's twist; a deformable
+            // body's pinned particles follow the same.
+            let drive = if kind == LinkKind::Fixed || (!moving && !twist) {
+                Drive::Fixed
+            } else if !moving && robot.links.len() == 1 {
+                Drive::Twist {
+                    linear: lin,
+                    angular: ang,
+                }
+            } else {
+                let (robot, motion, q0) = (robot.clone(), b.joint_motion.clone(), q0.clone());
+                Drive::Trajectory(Arc::new(move |t: f64| {
+                    let mut q = q0.clone();
+                    for (j, m) in &motion {
+                        *q.entry(j.clone()).or_insert(0.0) += m.amplitude
+                            * (2.0 * std::f64::consts::PI * m.frequency * t + m.phase).sin();
+                    }
+                    let root = Isometry3::from_parts(
+                        Translation3::from(base.translation.vector + lin * t),
+                        UnitQuaternion::from_scaled_axis(ang * t) * base.rotation,
+                    );
+                    root * robot.link_poses(&q)[li]
+                }))
+            };
+            let density = ls.and_then(|l| l.density).or(b.density);
+            if matches!(kind, LinkKind::Dynamic | LinkKind::Deformable) {
+                let (mass, com, inertia) = match (density, &link.inertial) {
+                    (Some(rho), _) => {
+                        let mp = sampling::mass_properties(&link.parts, rho, dim);
+                        (mp.mass * depth, mp.com.coords, mp.inertia * depth)
+                    }
+                    (None, Some(inr)) => {
+                        let r = inr.origin.rotation.to_rotation_matrix();
+                        (
+                            inr.mass,
+                            inr.origin.translation.vector,
+                            r.matrix() * inr.inertia * r.matrix().transpose(),
+                        )
+                    }
+                    (None, None) => {
+                        return Err(err(
+                            field("density"),
+                            format!(
+                                "{}: link '{}' is {:?} but has no <inertial> and the scene gives no density",
+                                robot.file.display(),
+                                link.name,
+                                kind
+                            ),
+                        ))
+                    }
+                };
+                if !(mass.is_finite() && mass > 0.0) {
+                    return Err(err(
+                        field("density"),
+                        format!(
+                            "{}: link '{}': mass must be positive, got {mass}",
+                            robot.file.display(),
+                            link.name
+                        ),
+                    ));
+                }
+                body.mass = mass;
+                body.com = com;
+                body.inertia = inertia;
+            }
+            if kind == LinkKind::Deformable {
+                let n = body.local.len();
+                let pm = vec![body.mass / n as f64; n];
+                let pinned: Vec<bool> = body
+                    .local
+                    .iter()
+                    .map(|p| {
+                        b.msm.pinned.as_ref().is_some_and(|bx| {
+                            (0..3).all(|k| {
+                                let (lo, hi) = (
+                                    bx.min[k.min(bx.min.len() - 1)],
+                                    bx.max[k.min(bx.max.len() - 1)],
+                                );
+                                p[k] >= lo && p[k] <= hi
+                            })
+                        })
+                    })
+                    .collect();
+                let params = MsmParams {
+                    alpha: b.msm.alpha,
+                    cluster_radius: b.msm.cluster_radius,
+                    linear_beta: b.msm.linear_beta,
+                    damping: b.msm.damping,
+                };
+                let model =
+                    ShapeMatching::new(body.local.clone(), pm.clone(), pinned, &params, dim);
+                let x: Vec<Vector3<f64>> = body
+                    .local
+                    .iter()
+                    .map(|p| (pose * Point3::from(*p)).coords)
+                    .collect();
+                body.deformable = Some(Deformable {
+                    model,
+                    params,
+                    u: vec![Vector3::zeros(); n],
+                    x,
+                    mass: pm,
+                });
+            }
+            body.drive = drive;
+            check_inside(&body, domain, r0).map_err(|m| {
+                err(
+                    field("pose"),
+                    format!("{}: link '{}': {m}", robot.file.display(), link.name),
+                )
+            })?;
+            out.shapes.push(link.parts.clone());
+            out.bodies.list.push(body);
+        }
+    }
+    Ok(out)
+}
+
+/// A link pose lies in the x–z plane: y = 0 and rotation about y only.
+fn planar(p: &Isometry3<f64>) -> bool {
+    let y = p.rotation * Vector3::y();
+    p.translation.vector.y.abs() < 1e-9 && (y - Vector3::y()).norm() < 1e-9
+}
+
+/// Every particle of the body inside the tank (along axes with walls).
+fn check_inside<const D: usize>(b: &Body, domain: &Domain<D>, r0: f64) -> Result<(), String> {
+    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    for p in b.particle_positions() {
+        for (k, &a) in axes.iter().enumerate() {
+            if domain.periodic[k] {
+                continue;
+            }
+            let (lo, hi) = (domain.lo[k] as f64, domain.hi[k] as f64);
+            if p[a] < lo + 0.25 * r0 || p[a] > hi - 0.25 * r0 {
+                return Err(format!(
+                    "lies outside the tank: a particle at {:.4} on axis {} is beyond [{lo}, {hi}]",
+                    p[a],
+                    ["x", "y", "z"][a]
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Removes fluid particles inside a body or closer than about r0/2 to its surface (fluid on the lattice at exactly
+/// r0/2 outside a face stays) (fluid spawned in a
+/// body is the most reported cause of explosions in other SPH tools); returns how many.
+pub fn clear_fluid<const D: usize>(
+    fluid: &mut Vec<Vect<D>>,
+    built: &BuiltBodies,
+    r0: f64,
+) -> usize {
+    let before = fluid.len();
+    let sdf: Vec<sampling::LinkSdf> = built
+        .shapes
+        .iter()
+        .map(|p| sampling::LinkSdf::new(p, D))
+        .collect();
+    let info: Vec<(Isometry3<f64>, Vector3<f64>, f64)> = built
+        .bodies
+        .list
+        .iter()
+        .map(|b| {
+            let pts = &b.local;
+            let c = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
+            let r = pts.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
+            (b.pose.inverse(), c, r + r0)
+        })
+        .collect();
+    fluid.retain(|x| {
+        let p = crate::sim::bodies::from_sim::<D>(x);
+        for (k, (inv, c, r)) in info.iter().enumerate() {
+            let local = inv * Point3::from(p);
+            if (local.coords - c).norm() > *r {
+                continue;
+            }
+            if sdf[k].distance(&local) < 0.45 * r0 {
+                return false;
+            }
+        }
+        true
+    });
+    before - fluid.len()
+}
