@@ -139,16 +139,13 @@ pub fn run(
     with_world!(&mut world, w => run_world(case, &scene, w, opts, progress))
 }
 
-/// Half extents (y, z) of the first body's outline in its frame, from its particles plus the
-/// r0/2 to the geometric surface.
+/// Half extents (y, z) of the first body's geometric outline in its frame.
 fn plate_half<const D: usize>(w: &World<D>) -> (f64, f64) {
     let Some(b) = w.bodies.list.first() else {
         return (0.0, 0.0);
     };
-    let r = 0.5 * w.params.spacing as f64;
-    let hy = b.local.iter().map(|p| p.y.abs()).fold(0.0, f64::max) + r;
-    let hz = b.local.iter().map(|p| p.z.abs()).fold(0.0, f64::max) + r;
-    (hy, hz)
+    let (lo, hi) = b.aabb;
+    (lo.y.abs().min(hi.y.abs()), lo.z.abs().min(hi.z.abs()))
 }
 
 fn median(v: &mut [f64]) -> f64 {

@@ -221,6 +221,7 @@ pub fn build_bodies<const D: usize>(
             };
             body.hold_until = b.release_time;
             body.volume = sampling::volume(&link.parts, dim) * depth;
+            body.aabb = aabb(&link.parts);
             body.applied_force = vec3(&b.applied_force);
             body.applied_torque = vec3(&b.applied_torque);
             // The drive: kinematic links follow joints and the root's twist; a deformable
@@ -341,6 +342,63 @@ pub fn build_bodies<const D: usize>(
     Ok(out)
 }
 
+/// Bounding box of a link's parts in the link frame.
+fn aabb(parts: &[Part]) -> (Vector3<f64>, Vector3<f64>) {
+    use crate::sim::geometry::Shape;
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in parts {
+        let corners: Vec<Vector3<f64>> = match &p.shape {
+            Shape::Box { size } => (0..8)
+                .map(|i| {
+                    Vector3::new(
+                        if i & 1 == 0 { -0.5 } else { 0.5 },
+                        if i & 2 == 0 { -0.5 } else { 0.5 },
+                        if i & 4 == 0 { -0.5 } else { 0.5 },
+                    )
+                    .component_mul(size)
+                })
+                .collect(),
+            Shape::Sphere { radius } => (0..8)
+                .map(|i| {
+                    Vector3::new(
+                        if i & 1 == 0 { -1.0 } else { 1.0 },
+                        if i & 2 == 0 { -1.0 } else { 1.0 },
+                        if i & 4 == 0 { -1.0 } else { 1.0 },
+                    ) * *radius
+                })
+                .collect(),
+            Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                let cap = if matches!(p.shape, Shape::Capsule { .. }) {
+                    *radius
+                } else {
+                    0.0
+                };
+                (0..8)
+                    .map(|i| {
+                        Vector3::new(
+                            if i & 1 == 0 { -radius } else { *radius },
+                            if i & 2 == 0 { -radius } else { *radius },
+                            if i & 4 == 0 {
+                                -0.5 * length - cap
+                            } else {
+                                0.5 * length + cap
+                            },
+                        )
+                    })
+                    .collect()
+            }
+            Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.coords).collect(),
+        };
+        for c in corners {
+            let w = (p.origin * Point3::from(c)).coords;
+            lo = lo.inf(&w);
+            hi = hi.sup(&w);
+        }
+    }
+    (lo, hi)
+}
+
 /// A link pose lies in the x–z plane: y = 0 and rotation about y only.
 fn planar(p: &Isometry3<f64>) -> bool {
     let y = p.rotation * Vector3::y();
@@ -368,9 +426,11 @@ fn check_inside<const D: usize>(b: &Body, domain: &Domain<D>, r0: f64) -> Result
     Ok(())
 }
 
-/// Removes fluid particles inside a body or closer than about r0/2 to its surface (fluid on the lattice at exactly
-/// r0/2 outside a face stays) (fluid spawned in a
-/// body is the most reported cause of explosions in other SPH tools); returns how many.
+/// Removes fluid particles inside a body, closer than about r0/2 to its surface (fluid on the
+/// lattice at exactly r0/2 outside a face stays), or closer than 0.9 r0 to one of its particles
+/// (curved bodies do not line up with the fluid lattice; a particle that starts that close is
+/// over-dense and PCISPH's first correction then throws it). Fluid spawned in a body is the most
+/// reported cause of explosions in other SPH tools. Returns how many were removed.
 pub fn clear_fluid<const D: usize>(
     fluid: &mut Vec<Vect<D>>,
     built: &BuiltBodies,
@@ -382,17 +442,35 @@ pub fn clear_fluid<const D: usize>(
         .iter()
         .map(|p| sampling::LinkSdf::new(p, D))
         .collect();
-    let info: Vec<(Isometry3<f64>, Vector3<f64>, f64)> = built
-        .bodies
-        .list
-        .iter()
-        .map(|b| {
-            let pts = &b.local;
-            let c = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
-            let r = pts.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
-            (b.pose.inverse(), c, r + r0)
-        })
-        .collect();
+    // Body particles hashed by cell of size r0, in the world frame.
+    let cell =
+        |p: &Vector3<f64>| -> [i64; 3] { std::array::from_fn(|k| (p[k] / r0).floor() as i64) };
+    let mut hash: std::collections::HashMap<[i64; 3], Vec<Vector3<f64>>> = Default::default();
+    let mut info: Vec<(Isometry3<f64>, Vector3<f64>, f64)> = Vec::new();
+    for b in &built.bodies.list {
+        let pts = &b.local;
+        let c = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
+        let r = pts.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
+        info.push((b.pose.inverse(), c, r + r0));
+        for p in b.particle_positions() {
+            hash.entry(cell(&p)).or_default().push(p);
+        }
+    }
+    let near_particle = |p: &Vector3<f64>| {
+        let c = cell(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(v) = hash.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) {
+                        if v.iter().any(|q| (q - p).norm_squared() < 0.81 * r0 * r0) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
+    };
     fluid.retain(|x| {
         let p = crate::sim::bodies::from_sim::<D>(x);
         for (k, (inv, c, r)) in info.iter().enumerate() {
@@ -404,7 +482,7 @@ pub fn clear_fluid<const D: usize>(
                 return false;
             }
         }
-        true
+        !near_particle(&p)
     });
     before - fluid.len()
 }

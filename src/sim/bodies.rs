@@ -111,6 +111,8 @@ pub struct Body {
     pub inertia: Matrix3<f64>,
     /// Geometric volume, m³ (2D: cross-section area × depth_2d).
     pub volume: f64,
+    /// Bounding box of the geometry in the link frame, m.
+    pub aabb: (Vector3<f64>, Vector3<f64>),
     /// Applied wrench (a thruster), world frame, torque about the centre of mass.
     pub applied_force: Vector3<f64>,
     pub applied_torque: Vector3<f64>,
@@ -145,6 +147,7 @@ impl Body {
             com: Vector3::zeros(),
             inertia: Matrix3::identity(),
             volume: 0.0,
+            aabb: (Vector3::zeros(), Vector3::zeros()),
             applied_force: Vector3::zeros(),
             applied_torque: Vector3::zeros(),
             hold_until: 0.0,

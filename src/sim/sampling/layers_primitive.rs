@@ -37,7 +37,17 @@ pub(super) fn sample_3d(shape: &Shape, r0: f64, n_layers: usize) -> (Vec<Point3<
     let mut pts = Vec::new();
     let thickness = match shape {
         Shape::Box { size } => {
-            let c = [0, 1, 2].map(|k| cells(size[k], r0));
+            let mut c = [0, 1, 2].map(|k| cells(size[k], r0));
+            // A plate one cell thick is a single layer: at spacing r0 in its plane it has holes a
+            // fluid particle pushed against it can squeeze through (measured on a plate towed at
+            // 2 m/s), so its plane is sampled at r0/2. Akinci's volumes keep its weight right.
+            if c.iter().any(|c| c.0 == 1) {
+                for k in 0..3 {
+                    if c[k].0 > 1 {
+                        c[k] = cells(size[k], 0.5 * r0);
+                    }
+                }
+            }
             for i in 0..c[0].0 {
                 for j in 0..c[1].0 {
                     for k in 0..c[2].0 {
