@@ -313,7 +313,6 @@ bodies:
 }
 
 #[test]
-#[ignore = "fails: 1 fluid particle of 22,752 crosses the plate in 1 s; open in issue 3"]
 fn towed_plate_does_not_leak() {
     let out = run_case("towed_body3d", RunOptions::default(), 2).unwrap();
     eprintln!("towed plate: {out:?}");

@@ -359,8 +359,9 @@ fn sample(
         per_part.push(points);
     }
 
-    // The union: drop what lies deeper than r0/2 inside another part, then near-duplicates.
-    let mut grid = DedupGrid::new(0.5 * r0);
+    // The union: drop what lies deeper than r0/2 inside another part, then near-duplicates (closer than 0.4 r0).
+    // 0.4 r0, below the r0/2 in-plane spacing of single-layer plates.
+    let mut grid = DedupGrid::new(0.4 * r0);
     let mut points = Vec::new();
     for (i, pts) in per_part.iter().enumerate() {
         for p in pts {

@@ -325,10 +325,11 @@ fn thin_box_gets_one_closed_layer_and_a_warning() {
         size: Vector3::new(0.2, 0.2, 0.5 * R0),
     });
     let s = sample_surface(&parts, R0, BAND, 3, "fin").unwrap();
-    assert_eq!(s.points.len(), 400);
+    // One layer, its plane sampled at r0/2 so that no fluid particle fits through it.
+    assert_eq!(s.points.len(), 1600);
     assert!(s.points.iter().all(|p| p.z == 0.0));
     let (nmin, nmax) = min_max(&nearest(&s.points));
-    assert!((nmin - R0).abs() < 1e-9 && (nmax - R0).abs() < 1e-9);
+    assert!((nmin - 0.5 * R0).abs() < 1e-9 && (nmax - 0.5 * R0).abs() < 1e-9);
     assert_eq!(s.warnings.len(), 1);
     assert!(s.warnings[0].contains("'fin'") && s.warnings[0].contains("single layer"));
 }
@@ -422,7 +423,7 @@ fn overlapping_parts_keep_the_union_band() {
     ];
     let s = sample_surface(&parts, R0, BAND, 3, "union").unwrap();
     let (nmin, _) = min_max(&nearest(&s.points));
-    assert!(nmin >= 0.5 * R0 - 1e-12);
+    assert!(nmin >= 0.4 * R0 - 1e-12);
     for p in &s.points {
         let d = -signed_distance(&parts, p);
         assert!(d > 0.0 && d < BAND + 0.5 * R0, "union depth {d}");
