@@ -1,25 +1,44 @@
-# The default scene of `cargo run --release`: a small 3D dam break (3,000 particles) that runs in
-# seconds on two cores. A later release replaces it with the two-link paddle arm sweeping a tank.
-dim: 3
+# The default scene of `cargo run --release` (built into the binary; this file is the same one,
+# for reading and editing): the two-link paddle arm of urdf/two_link_arm.urdf sweeping a 2D tank
+# (x–z plane, z up). Its base hangs above the water; the shoulder swings the arm through it at
+# 0.5 Hz, the elbow bent back. The base link is pose-driven through /fluid_node/base/pose (it
+# stays where it is while no pose arrives) and the joints through /joint_states (the scripted
+# motion below while none arrive).
+#
+# The end blade (urdf/meshes/paddle_blade.stl) is left out of the fluid here: its y = 0 cross-section
+# is a strip 0.01 m thick, thinner than the spacing, so it gets a single layer of particles, and a
+# single-layer body moving through the water trips the guard within a few steps at this spacing
+# (measured; see README "Bodies"). The arm links, 0.03 m thick, are the paddle.
+dim: 2
 fluid:
-  spacing: 0.04
+  spacing: 0.008
   rest_density: 1000
-  viscosity: 0.001
-  xsph: 0.01
+  viscosity: 0.01
+  xsph: 0.02
 solver:
   method: pcisph
-  eta: 0.001
+  eta: 0.002
   min_iterations: 2
+  warm_start: 0.5
   max_iterations: 100
 time:
   dt: 0.002
   cfl: 0.4
-  duration: 2.0
+  duration: 6.0
 gravity: [0, 0, -9.81]
+depth_2d: 0.08
 tank:
-  min: [0, 0, 0]
-  max: [1.6, 0.8, 1.0]
-  forces: true
+  min: [0, 0]
+  max: [1.0, 0.6]
 fluid_blocks:
-  - min: [0, 0, 0]
-    max: [0.6, 0.4, 0.8]
+  - min: [0, 0]
+    max: [1.0, 0.3]
+bodies:
+  - name: arm
+    urdf: package://fluid_node/two_link_arm.urdf
+    pose: {xyz: [0.5, 0, 0.36]}
+    kind: kinematic
+    links: {blade: {fluid: false}}
+    joints: {shoulder: 1.5708, elbow: -0.5}
+    joint_motion:
+      shoulder: {amplitude: 0.6, frequency: 0.5}

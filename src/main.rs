@@ -4,11 +4,14 @@
 //! (s, simulated) and `threads` are node parameters, and any other name is a dotted scene field.
 
 use anyhow::{bail, Context};
-use fluid_node::scene::{build, Scene};
+use fluid_node::ros::bridge::{BridgeOptions, Discovery};
+use fluid_node::ros::names::NodeIdentity;
+use fluid_node::ros::node::RunSettings;
+use fluid_node::scene::{build, embedded, Scene};
 use fluid_node::with_world;
-use std::time::Instant;
-
-const DEFAULT_SCENE: &str = include_str!("../config/default.yaml");
+use ros2_client::ParameterValue;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 const HELP: &str = "fluid_node: a particle fluid (PCISPH) for robots to interact with
 
@@ -82,7 +85,7 @@ fn main() {
 
 fn run() -> anyhow::Result<()> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
-    let Some(args) = parse_args(&argv)? else {
+    let Some(mut args) = parse_args(&argv)? else {
         print!("{HELP}");
         return Ok(());
     };
@@ -97,57 +100,110 @@ fn run() -> anyhow::Result<()> {
             std::fs::read_to_string(path).with_context(|| format!("reading scene {path}"))?,
             path.clone(),
         ),
-        None => (
-            DEFAULT_SCENE.to_string(),
-            "config/default.yaml (embedded)".to_string(),
-        ),
+        None => {
+            let dir = embedded::extract_package()
+                .context("writing the embedded default scene's URDF to the temporary directory")?;
+            args.overrides.insert(
+                0,
+                ("packages.fluid_node".into(), format!("'{}'", dir.display())),
+            );
+            (
+                embedded::DEFAULT_SCENE.to_string(),
+                embedded::DEFAULT_SCENE_NAME.to_string(),
+            )
+        }
     };
     let scene = Scene::from_yaml(&text, &file, &args.overrides)?;
-    let duration = args.duration.unwrap_or(scene.time.duration);
+    let mut settings = RunSettings {
+        duration: args.duration.unwrap_or(scene.time.duration),
+        ..Default::default()
+    };
     let mut world = build(&scene, &file)?;
-    with_world!(&mut world, w => {
+    // SIGINT and SIGTERM end the run between steps: outputs are finished, exit code 0.
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&stop)).context("installing signal handlers")?;
+    }
+    let discovery = Discovery::from_env(|k| std::env::var(k).ok())?;
+    let summary = with_world!(&mut world, w => {
         eprintln!(
-            "fluid_node: {file}: {}D, {} fluid and {} wall particles, {} s",
-            scene.dim, w.fluid.len(), w.walls.len(), duration
+            "fluid_node: {file}: {}D, {} fluid, {} wall and {} body particles, {} s",
+            scene.dim,
+            w.fluid.len(),
+            w.first_body_particle(),
+            w.walls.len() - w.first_body_particle(),
+            settings.duration
         );
+        for warning in &w.warnings {
+            eprintln!("fluid_node: warning: {warning}");
+        }
         if w.removed_at_spawn > 0 {
-            eprintln!("fluid_node: removed {} fluid particles spawned inside walls", w.removed_at_spawn);
+            eprintln!("fluid_node: removed {} fluid particles spawned inside walls and bodies", w.removed_at_spawn);
         }
-        let start = Instant::now();
-        let mut last = Instant::now();
-        let (mut iters, mut err, mut hits) = (0.0f64, 0.0f64, 0u64);
-        let mut peak_floor = 0.0f64;
-        while w.time() < duration - 1e-9 {
-            let st = *w.step()?;
-            iters += st.iterations as f64;
-            err += st.density_error_avg as f64;
-            if st.hit_max_iterations {
-                hits += 1;
-                eprintln!("fluid_node: warning: step {} hit the PCISPH iteration limit", st.step);
-            }
-            if scene.tank.forces {
-                let f = w.wall_group_forces();
-                let floor = f[2 * (scene.dim as usize - 1)];
-                peak_floor = peak_floor.max(floor.iter().map(|c| c * c).sum::<f64>().sqrt());
-            }
-            if last.elapsed().as_secs_f64() >= 1.0 {
-                eprintln!(
-                    "t = {:.3} s  step {}  dt {:.2e} s  {} iterations  compression {:.5}  max speed {:.3} m/s",
-                    st.time, st.step, st.dt, st.iterations, st.density_error_avg, st.max_speed
-                );
-                last = Instant::now();
-            }
-        }
-        let wall = start.elapsed().as_secs_f64();
-        let n = w.steps().max(1) as f64;
-        println!("simulated {:.3} s in {:.2} s of wall time (real-time factor {:.3})", w.time(), wall, w.time() / wall);
-        println!("steps {}, {:.2} ms per step, {:.2} PCISPH iterations per step, mean compression {:.5}, iteration-limit steps {}",
-            w.steps(), 1e3 * wall / n, iters / n, err / n, hits);
-        if scene.tank.forces {
-            println!("peak force on the tank floor {peak_floor:.2} N");
-        }
+        let options = bridge_options(w, discovery.clone(), &settings);
+        fluid_node::ros::node::run(&mut **w, &scene, &file, &mut settings, &options, Arc::clone(&stop))?
     });
+    let n = summary.steps.max(1) as f64;
+    println!(
+        "simulated {:.3} s in {:.2} s of wall time (real-time factor {:.3}), {} steps, {:.2} ms per step, {:.2} ms per step building and publishing messages",
+        summary.sim_time,
+        summary.wall_time,
+        summary.sim_time / summary.wall_time.max(1e-9),
+        summary.steps,
+        1e3 * summary.wall_time / n,
+        1e3 * summary.publish_time / n
+    );
+    for (link, f, t) in &summary.peak_wrench {
+        println!("peak wrench on {link}: |F| {f:.3} N, |τ| {t:.4} N·m");
+    }
+    if summary.stopped_by_signal {
+        eprintln!("fluid_node: stopped by signal");
+    }
     Ok(())
+}
+
+fn bridge_options<const D: usize>(
+    w: &fluid_node::sim::world::World<D>,
+    discovery: Discovery,
+    s: &RunSettings,
+) -> BridgeOptions {
+    use fluid_node::sim::bodies::BodyKind;
+    let list = &w.bodies.list;
+    let pose_links = w
+        .bodies
+        .rigs
+        .iter()
+        .filter(|r| {
+            !list
+                .iter()
+                .any(|b| b.name == r.root_link && b.kind != BodyKind::Kinematic)
+        })
+        .map(|r| r.root_link.clone())
+        .collect();
+    BridgeOptions {
+        identity: NodeIdentity {
+            name: "fluid_node".into(),
+            namespace: "/".into(),
+        },
+        remaps: Vec::new(),
+        discovery,
+        points_reliable: false,
+        points_depth: 5,
+        parameters: vec![
+            ("duration".into(), ParameterValue::Double(s.duration)),
+            ("world_frame".into(), ParameterValue::String(s.world_frame.clone())),
+            ("real_time_factor".into(), ParameterValue::Double(s.real_time_factor)),
+            ("cloud_rate".into(), ParameterValue::Double(s.cloud_rate)),
+        ],
+        runtime: vec!["real_time_factor".into(), "cloud_rate".into()],
+        wrench_links: list.iter().map(|b| b.name.clone()).collect(),
+        pose_links,
+        wrench_cmd_links: list
+            .iter()
+            .filter(|b| b.kind == BodyKind::Dynamic)
+            .map(|b| b.name.clone())
+            .collect(),
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ use crate::robot::{ros_name, LoadOptions, Robot};
 use crate::sim::bodies::{Bodies, Body, BodyKind, ContactParams, Deformable, Drive};
 use crate::sim::domain::Domain;
 use crate::sim::geometry::Part;
+use crate::sim::rig::{ForwardKinematics, JointPositions, Rig, Script};
 use crate::sim::sampling;
 use crate::sim::shape_matching::{MsmParams, ShapeMatching};
 use crate::sim::Vect;
@@ -168,6 +169,18 @@ pub fn build_bodies<const D: usize>(
         let moving = !b.joint_motion.is_empty();
         let (lin, ang) = (vec3(&b.velocity), vec3(&b.angular_velocity));
         let twist = lin != Vector3::zeros() || ang != Vector3::zeros();
+        let link_name = |l: &str| {
+            if twice {
+                format!("{}_{}", ros_name(&b.name), ros_name(l))
+            } else {
+                ros_name(l)
+            }
+        };
+        let mut rig_links: Vec<(String, Option<usize>)> = robot
+            .links
+            .iter()
+            .map(|l| (link_name(&l.name), None))
+            .collect();
         for (li, link) in robot.links.iter().enumerate() {
             let ls = b.links.get(&link.name);
             let kind = ls.and_then(|l| l.kind).unwrap_or(b.kind);
@@ -175,11 +188,7 @@ pub fn build_bodies<const D: usize>(
             if link.parts.is_empty() || !in_fluid {
                 continue;
             }
-            let name = if twice {
-                format!("{}_{}", ros_name(&b.name), ros_name(&link.name))
-            } else {
-                ros_name(&link.name)
-            };
+            let name = link_name(&link.name);
             if !names.insert(name.clone()) {
                 return Err(err(
                     field("name"),
@@ -335,9 +344,38 @@ pub fn build_bodies<const D: usize>(
                     format!("{}: link '{}': {m}", robot.file.display(), link.name),
                 )
             })?;
+            if kind == LinkKind::Kinematic {
+                rig_links[li].1 = Some(out.bodies.list.len());
+            }
             out.shapes.push(link.parts.clone());
             out.bodies.list.push(body);
         }
+        // The chain that poses this robot's links from a base pose and joint positions, for
+        // commands from outside; the scene's script is the same motion the drives above follow.
+        let fk_robot = robot.clone();
+        let fk: ForwardKinematics = Arc::new(move |q: &JointPositions| fk_robot.link_poses(q));
+        let (motion, q0) = (b.joint_motion.clone(), q0.clone());
+        let script: Script = Arc::new(move |t: f64| {
+            let mut q = q0.clone();
+            for (j, m) in &motion {
+                *q.entry(j.clone()).or_insert(0.0) +=
+                    m.amplitude * (2.0 * std::f64::consts::PI * m.frequency * t + m.phase).sin();
+            }
+            let root = Isometry3::from_parts(
+                Translation3::from(base.translation.vector + lin * t),
+                UnitQuaternion::from_scaled_axis(ang * t) * base.rotation,
+            );
+            (root, q)
+        });
+        out.bodies.rigs.push(Rig::new(
+            b.name.clone(),
+            link_name(&robot.links[robot.root].name),
+            robot.movable_joints().iter().map(|j| j.name.clone()).collect(),
+            rig_links,
+            fk,
+            script,
+            std::fs::read_to_string(&robot.file).unwrap_or_default(),
+        ));
     }
     Ok(out)
 }
@@ -400,7 +438,8 @@ fn aabb(parts: &[Part]) -> (Vector3<f64>, Vector3<f64>) {
 }
 
 /// A link pose lies in the x–z plane: y = 0 and rotation about y only.
-fn planar(p: &Isometry3<f64>) -> bool {
+/// True when a pose keeps a link in the x–z plane (y = 0, rotation about y only): 2D scenes.
+pub fn planar(p: &Isometry3<f64>) -> bool {
     let y = p.rotation * Vector3::y();
     p.translation.vector.y.abs() < 1e-9 && (y - Vector3::y()).norm() < 1e-9
 }

@@ -4,6 +4,8 @@
 pub mod bodies;
 pub mod build;
 pub mod config;
+pub mod embedded;
 
-pub use build::{build, build_dim as build_dim_pub, AnyWorld};
+pub use bodies::planar;
+pub use build::{build, build_dim, build_dim as build_dim_pub, AnyWorld};
 pub use config::{Scene, SceneError};

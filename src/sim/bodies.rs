@@ -222,6 +222,8 @@ const SUBSTEPS: usize = 10;
 #[derive(Default)]
 pub struct Bodies {
     pub list: Vec<Body>,
+    /// The robots that pose the kinematic bodies (one per scene body).
+    pub rigs: Vec<super::rig::Rig>,
     /// Boundary groups below this index are the tank's faces.
     pub first_group: u16,
 }

@@ -11,6 +11,7 @@ pub mod kernel;
 pub mod neighbours;
 pub mod pressure;
 pub mod reduce;
+pub mod rig;
 pub mod sampling;
 pub mod shape_matching;
 pub mod timestep;

@@ -1,0 +1,626 @@
+//! The node's loop: inputs → rig targets → one world step → outputs, paced to the wall clock.
+//! Every header.stamp is the simulated time of the step that produced it, the time /clock says.
+
+use super::bridge::{Bridge, BridgeOptions};
+use super::cloud::{self, CloudPoint, KIND_FLUID, KIND_SOLID};
+use super::inputs::{
+    check_frame, finite_vector, pose_to_isometry, RateLimitedLog, Reject, StampOrder,
+};
+use super::msgs::*;
+use crate::scene::{build_dim, Scene};
+use crate::sim::bodies::{from_sim, BodyKind, Drive};
+use crate::sim::world::World;
+use anyhow::anyhow;
+use nalgebra::{Isometry3, Vector3};
+use ros2_client::ParameterValue;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// The node parameters the loop reads (validated upstream); the runtime-settable ones change
+/// through the parameter services.
+#[derive(Clone, Debug)]
+pub struct RunSettings {
+    /// s of simulated time; 0 = until stopped.
+    pub duration: f64,
+    /// 1 = paced to the wall clock, 0 = as fast as possible.
+    pub real_time_factor: f64,
+    pub world_frame: String,
+    /// Hz of simulated time; 0 = every step.
+    pub cloud_rate: f64,
+    pub tf_rate: f64,
+    pub wrench_rate: f64,
+    pub cloud_decimation: usize,
+    /// m/s.
+    pub pose_speed_limit: f64,
+    pub publish_tf: bool,
+    /// Print progress once per wall second.
+    pub progress: bool,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        RunSettings {
+            duration: 0.0,
+            real_time_factor: 1.0,
+            world_frame: "world".into(),
+            cloud_rate: 30.0,
+            tf_rate: 50.0,
+            wrench_rate: 0.0,
+            cloud_decimation: 1,
+            pose_speed_limit: 2.0,
+            publish_tf: true,
+            progress: true,
+        }
+    }
+}
+
+impl RunSettings {
+    /// Applies a runtime parameter change; false when the name is not a runtime parameter or
+    /// the value has the wrong type.
+    pub fn apply(&mut self, name: &str, v: &ParameterValue) -> bool {
+        let f = match v {
+            ParameterValue::Double(x) => Some(*x),
+            ParameterValue::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        match (name, f, v) {
+            ("real_time_factor", Some(x), _) if x >= 0.0 => self.real_time_factor = x,
+            ("cloud_rate", Some(x), _) if x >= 0.0 => self.cloud_rate = x,
+            ("tf_rate", Some(x), _) if x >= 0.0 => self.tf_rate = x,
+            ("wrench_rate", Some(x), _) if x >= 0.0 => self.wrench_rate = x,
+            ("pose_speed_limit", Some(x), _) if x > 0.0 => self.pose_speed_limit = x,
+            ("cloud_decimation", _, ParameterValue::Integer(i)) if *i >= 1 => {
+                self.cloud_decimation = *i as usize
+            }
+            ("publish_tf", _, ParameterValue::Boolean(b)) => self.publish_tf = *b,
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// What a run did, for the summary line.
+#[derive(Clone, Debug, Default)]
+pub struct Summary {
+    pub sim_time: f64,
+    pub wall_time: f64,
+    pub steps: u64,
+    /// Per link: peak |force| (N) and |torque| (N·m) the fluid put on it.
+    pub peak_wrench: Vec<(String, f64, f64)>,
+    /// Time spent building and publishing messages, s.
+    pub publish_time: f64,
+    pub stopped_by_signal: bool,
+}
+
+/// A periodic output at `rate` Hz of simulated time (0 = every step).
+struct Ticker {
+    next: f64,
+}
+
+impl Ticker {
+    fn due(&mut self, t: f64, rate: f64) -> bool {
+        if rate <= 0.0 {
+            return true;
+        }
+        if t + 1e-12 >= self.next {
+            let period = 1.0 / rate;
+            self.next = ((t / period).floor() + 1.0) * period;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+fn vec3(v: &Vector3<f64>) -> super::msgs::Vector3 {
+    super::msgs::Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+fn transform(p: &Isometry3<f64>) -> Transform {
+    let q = p.rotation.quaternion();
+    Transform {
+        translation: vec3(&p.translation.vector),
+        rotation: Quaternion {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        },
+    }
+}
+
+/// Runs the node on `world` until `duration` or `stop`. `scene` and `file` rebuild the world on
+/// `~/reset`.
+pub fn run<const D: usize>(
+    world: &mut World<D>,
+    scene: &Scene,
+    file: &str,
+    settings: &mut RunSettings,
+    options: &BridgeOptions,
+    stop: Arc<AtomicBool>,
+) -> anyhow::Result<Summary> {
+    let mut bridge = Bridge::new(options)?;
+    let result = run_loop(world, scene, file, settings, &mut bridge, &stop);
+    bridge.shutdown();
+    result
+}
+
+struct Inputs {
+    joint_order: StampOrder,
+    pose_order: Vec<StampOrder>,
+    wrench_order: Vec<StampOrder>,
+    /// Joint name → rig index.
+    joint_rig: BTreeMap<String, usize>,
+    /// Pose topic index → rig index; wrench command topic index → body index.
+    pose_rig: Vec<usize>,
+    wrench_body: Vec<usize>,
+    log: RateLimitedLog,
+}
+
+fn run_loop<const D: usize>(
+    w: &mut World<D>,
+    scene: &Scene,
+    file: &str,
+    s: &mut RunSettings,
+    bridge: &mut Bridge,
+    stop: &AtomicBool,
+) -> anyhow::Result<Summary> {
+    let mut inputs = index_inputs(w, bridge);
+    let mut summary = Summary {
+        peak_wrench: w
+            .bodies
+            .list
+            .iter()
+            .map(|b| (b.name.clone(), 0.0, 0.0))
+            .collect(),
+        ..Default::default()
+    };
+    publish_latched(w, s, bridge);
+    let (mut cloud_tick, mut tf_tick, mut wrench_tick) =
+        (Ticker { next: 0.0 }, Ticker { next: 0.0 }, Ticker { next: 0.0 });
+    let mut fluid_cloud = PointCloud2::default();
+    let mut solid_cloud = PointCloud2::default();
+    let start = Instant::now();
+    // Pacing restarts from here after a pause or a reset, so the node never races to catch up.
+    let (mut pace_wall, mut pace_sim) = (Instant::now(), w.time());
+    let mut last_progress = Instant::now();
+    let mut paused = false;
+    // Output at t = 0 so subscribers see the initial state.
+    publish_step(w, s, bridge, &mut fluid_cloud, &mut solid_cloud, true, true, true);
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            summary.stopped_by_signal = true;
+            break;
+        }
+        if s.duration > 0.0 && w.time() >= s.duration - 1e-9 {
+            break;
+        }
+        // Services and runtime parameters.
+        while let Ok(Some((id, _))) = bridge.reset.receive_request() {
+            *w = build_dim::<D>(scene, file).map_err(|e| anyhow!("~/reset: {e}"))?;
+            inputs = index_inputs(w, bridge);
+            (cloud_tick, tf_tick, wrench_tick) =
+                (Ticker { next: 0.0 }, Ticker { next: 0.0 }, Ticker { next: 0.0 });
+            (pace_wall, pace_sim) = (Instant::now(), 0.0);
+            eprintln!("fluid_node: reset to t = 0");
+            let _ = bridge.reset.send_response(
+                id,
+                TriggerResponse {
+                    success: true,
+                    message: "scene rebuilt at t = 0".into(),
+                },
+            );
+        }
+        while let Ok(Some((id, req))) = bridge.pause.receive_request() {
+            paused = req.data;
+            (pace_wall, pace_sim) = (Instant::now(), w.time());
+            let _ = bridge.pause.send_response(
+                id,
+                TriggerResponse {
+                    success: true,
+                    message: if paused { "paused" } else { "running" }.into(),
+                },
+            );
+        }
+        while let Ok((name, value)) = bridge.parameter_changes.try_recv() {
+            if s.apply(&name, &value) {
+                eprintln!("fluid_node: parameter {name} set to {value:?}");
+                (pace_wall, pace_sim) = (Instant::now(), w.time());
+            }
+        }
+        if paused {
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        }
+        let t = w.time();
+        take_inputs(w, s, bridge, &mut inputs, t);
+        let dt = w.next_dt() as f64;
+        {
+            let bodies = &mut w.bodies;
+            for (ri, rig) in bodies.rigs.iter_mut().enumerate() {
+                let r = rig.drive(&mut bodies.list, t, dt, s.pose_speed_limit);
+                if r.clamped {
+                    let topic = bridge
+                        .poses
+                        .iter()
+                        .zip(&inputs.pose_rig)
+                        .find(|(_, &i)| i == ri)
+                        .map(|((t, _), _)| t.clone())
+                        .unwrap_or_else(|| bridge.joint_states.0.clone());
+                    if let Some(line) = inputs.log.warn(
+                        &format!("clamp {topic}"),
+                        &format!(
+                            "{topic}: commanded motion of {:.2} m/s exceeds pose_speed_limit {:.2} m/s; moving toward the target at the limit",
+                            r.requested_speed, s.pose_speed_limit
+                        ),
+                    ) {
+                        eprintln!("fluid_node: warning: {line}");
+                    }
+                }
+            }
+        }
+        let st = *w.step()?;
+        for (b, peak) in w.bodies.list.iter().zip(summary.peak_wrench.iter_mut()) {
+            peak.1 = peak.1.max(b.wrench.force.norm());
+            peak.2 = peak.2.max(b.wrench.torque.norm());
+        }
+        let t = w.time();
+        let p0 = Instant::now();
+        let cloud = cloud_tick.due(t, s.cloud_rate);
+        let tf = s.publish_tf && tf_tick.due(t, s.tf_rate);
+        let wrench = wrench_tick.due(t, s.wrench_rate);
+        publish_step(w, s, bridge, &mut fluid_cloud, &mut solid_cloud, cloud, tf, wrench);
+        summary.publish_time += p0.elapsed().as_secs_f64();
+        if s.progress && last_progress.elapsed() >= Duration::from_secs(1) {
+            eprintln!(
+                "t = {:.3} s  step {}  dt {:.2e} s  {} iterations  compression {:.5}  max speed {:.3} m/s  real-time factor {:.2}",
+                st.time,
+                st.step,
+                st.dt,
+                st.iterations,
+                st.density_error_avg,
+                st.max_speed,
+                t / start.elapsed().as_secs_f64()
+            );
+            last_progress = Instant::now();
+        }
+        if s.real_time_factor > 0.0 {
+            let due = pace_wall + Duration::from_secs_f64((t - pace_sim) / s.real_time_factor);
+            let now = Instant::now();
+            if due > now {
+                // Sleep in slices so a signal is noticed promptly even at small factors.
+                let mut left = due - now;
+                while left > Duration::ZERO && !stop.load(Ordering::Relaxed) {
+                    let slice = left.min(Duration::from_millis(50));
+                    std::thread::sleep(slice);
+                    left = left.saturating_sub(slice);
+                }
+            }
+        }
+    }
+    summary.sim_time = w.time();
+    summary.wall_time = start.elapsed().as_secs_f64();
+    summary.steps = w.steps();
+    Ok(summary)
+}
+
+fn index_inputs<const D: usize>(w: &World<D>, bridge: &Bridge) -> Inputs {
+    let mut joint_rig = BTreeMap::new();
+    for (ri, rig) in w.bodies.rigs.iter().enumerate() {
+        for j in &rig.joints {
+            joint_rig.insert(j.clone(), ri);
+        }
+    }
+    let link_of = |topic: &str| -> String {
+        // ".../<link>/pose" → link
+        let mut parts = topic.rsplit('/');
+        parts.next();
+        parts.next().unwrap_or("").to_string()
+    };
+    let pose_rig = bridge
+        .poses
+        .iter()
+        .map(|(t, _)| {
+            let l = link_of(t);
+            w.bodies
+                .rigs
+                .iter()
+                .position(|r| r.root_link == l)
+                .unwrap_or(usize::MAX)
+        })
+        .collect();
+    let wrench_body = bridge
+        .wrench_cmds
+        .iter()
+        .map(|(t, _)| {
+            let l = link_of(t);
+            w.bodies
+                .list
+                .iter()
+                .position(|b| b.name == l)
+                .unwrap_or(usize::MAX)
+        })
+        .collect();
+    Inputs {
+        joint_order: StampOrder::default(),
+        pose_order: vec![StampOrder::default(); bridge.poses.len()],
+        wrench_order: vec![StampOrder::default(); bridge.wrench_cmds.len()],
+        joint_rig,
+        pose_rig,
+        wrench_body,
+        log: RateLimitedLog::new(Duration::from_secs(1)),
+    }
+}
+
+fn warn(log: &mut RateLimitedLog, topic: &str, r: &Reject) {
+    let key = format!("{topic} {:?}", std::mem::discriminant(r));
+    if let Some(line) = log.warn(&key, &format!("{topic}: {r}")) {
+        eprintln!("fluid_node: warning: {line}");
+    }
+}
+
+/// Drains every input topic and turns accepted messages into rig targets and applied wrenches.
+fn take_inputs<const D: usize>(
+    w: &mut World<D>,
+    s: &RunSettings,
+    bridge: &Bridge,
+    inp: &mut Inputs,
+    now: f64,
+) {
+    let topic = bridge.joint_states.0.clone();
+    while let Ok(Some((m, _))) = bridge.joint_states.1.take() {
+        // JointState frames are conventionally empty or the robot's: only positions matter.
+        if !m.position.is_empty() && m.position.len() != m.name.len() {
+            warn(
+                &mut inp.log,
+                &topic,
+                &Reject::Lengths {
+                    names: m.name.len(),
+                    positions: m.position.len(),
+                },
+            );
+            continue;
+        }
+        if m.position.iter().any(|p| !p.is_finite()) {
+            warn(&mut inp.log, &topic, &Reject::NotFinite);
+            continue;
+        }
+        let span = match inp.joint_order.accept(m.header.stamp) {
+            Ok(span) => span,
+            Err(r) => {
+                warn(&mut inp.log, &topic, &r);
+                continue;
+            }
+        };
+        for (name, q) in m.name.iter().zip(&m.position) {
+            match inp.joint_rig.get(name) {
+                Some(&ri) => w.bodies.rigs[ri].command_joint(name, *q, now, span),
+                None => warn(&mut inp.log, &topic, &Reject::UnknownJoint(name.clone())),
+            }
+        }
+    }
+    for (k, (topic, sub)) in bridge.poses.iter().enumerate() {
+        while let Ok(Some((m, _))) = sub.take() {
+            let pose = check_frame(&m.header.frame_id, &s.world_frame)
+                .and_then(|_| pose_to_isometry(&m.pose));
+            let pose = match pose {
+                Ok(p) => p,
+                Err(r) => {
+                    warn(&mut inp.log, topic, &r);
+                    continue;
+                }
+            };
+            let span = match inp.pose_order[k].accept(m.header.stamp) {
+                Ok(span) => span,
+                Err(r) => {
+                    warn(&mut inp.log, topic, &r);
+                    continue;
+                }
+            };
+            let ri = inp.pose_rig[k];
+            if let Some(rig) = w.bodies.rigs.get_mut(ri) {
+                if D == 2 && !crate::scene::planar(&pose) {
+                    warn(
+                        &mut inp.log,
+                        topic,
+                        &Reject::Frame {
+                            got: "a pose out of the x–z plane".into(),
+                            expected: "y = 0, rotation about y (2D scene)".into(),
+                        },
+                    );
+                    continue;
+                }
+                rig.command_base(pose, now, span);
+            }
+        }
+    }
+    for (k, (topic, sub)) in bridge.wrench_cmds.iter().enumerate() {
+        while let Ok(Some((m, _))) = sub.take() {
+            let Some(b) = w.bodies.list.get_mut(inp.wrench_body[k]) else {
+                continue;
+            };
+            let f = finite_vector(&m.wrench.force);
+            let tq = finite_vector(&m.wrench.torque);
+            let (f, tq) = match (f, tq) {
+                (Ok(f), Ok(t)) => (f, t),
+                _ => {
+                    warn(&mut inp.log, topic, &Reject::NotFinite);
+                    continue;
+                }
+            };
+            if let Err(r) = inp.wrench_order[k].accept(m.header.stamp) {
+                warn(&mut inp.log, topic, &r);
+                continue;
+            }
+            // In the world frame or the link's own; torque about the link origin, as the
+            // wrench the node publishes. The body takes world axes and torque about its COM.
+            let frame = m.header.frame_id.trim_start_matches('/');
+            let (f, tq) = if frame == b.name {
+                (b.pose.rotation * f, b.pose.rotation * tq)
+            } else if check_frame(frame, &s.world_frame).is_ok() {
+                (f, tq)
+            } else {
+                warn(
+                    &mut inp.log,
+                    topic,
+                    &Reject::Frame {
+                        got: frame.to_string(),
+                        expected: format!("{} or {}", s.world_frame, b.name),
+                    },
+                );
+                continue;
+            };
+            let lever = b.com_world() - b.pose.translation.vector;
+            b.applied_force = f;
+            b.applied_torque = tq - lever.cross(&f);
+        }
+    }
+}
+
+fn is_static(b: &crate::sim::bodies::Body) -> bool {
+    b.kind == BodyKind::Kinematic && matches!(b.drive, Drive::Fixed)
+}
+
+/// /tf_static (the tank and fixed bodies, one message) and /robot_description, once: both are
+/// transient local, so late subscribers get them.
+fn publish_latched<const D: usize>(w: &World<D>, s: &RunSettings, bridge: &Bridge) {
+    let header = Header {
+        stamp: Time::from_secs(w.time()),
+        frame_id: s.world_frame.clone(),
+    };
+    let commanded: BTreeSet<&str> = w
+        .bodies
+        .rigs
+        .iter()
+        .flat_map(|r| r.links.iter().filter(|l| l.1.is_some()).map(|l| l.0.as_str()))
+        .collect();
+    let lo = from_sim::<D>(&w.domain.lo);
+    let mut transforms = vec![TransformStamped {
+        header: header.clone(),
+        child_frame_id: "tank".into(),
+        transform: transform(&Isometry3::translation(lo.x, lo.y, lo.z)),
+    }];
+    for b in &w.bodies.list {
+        if is_static(b) && !commanded.contains(b.name.as_str()) {
+            transforms.push(TransformStamped {
+                header: header.clone(),
+                child_frame_id: b.name.clone(),
+                transform: transform(&b.pose),
+            });
+        }
+    }
+    let _ = bridge.tf_static.publish(TfMessage { transforms });
+    if let Some(rig) = w.bodies.rigs.iter().find(|r| !r.urdf.is_empty()) {
+        let _ = bridge.robot_description.publish(StringMsg {
+            data: rig.urdf.clone(),
+        });
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn publish_step<const D: usize>(
+    w: &World<D>,
+    s: &RunSettings,
+    bridge: &Bridge,
+    fluid_cloud: &mut PointCloud2,
+    solid_cloud: &mut PointCloud2,
+    cloud: bool,
+    tf: bool,
+    wrench: bool,
+) {
+    let stamp = Time::from_secs(w.time());
+    let header = Header {
+        stamp,
+        frame_id: s.world_frame.clone(),
+    };
+    let _ = bridge.clock.publish(Clock { clock: stamp });
+    if wrench {
+        let by_name: BTreeMap<&str, &crate::sim::bodies::Body> =
+            w.bodies.list.iter().map(|b| (b.name.as_str(), b)).collect();
+        for (topic, p) in &bridge.wrenches {
+            let link = topic.rsplit('/').nth(1).unwrap_or("");
+            if let Some(b) = by_name.get(link) {
+                let _ = p.publish(WrenchStamped {
+                    header: Header {
+                        stamp,
+                        frame_id: b.name.clone(),
+                    },
+                    wrench: Wrench {
+                        force: vec3(&b.wrench.force_link),
+                        torque: vec3(&b.wrench.torque_link),
+                    },
+                });
+            }
+        }
+    }
+    if tf {
+        let mut transforms = Vec::new();
+        let mut named = BTreeSet::new();
+        for b in &w.bodies.list {
+            named.insert(b.name.clone());
+            if is_static(b) {
+                continue;
+            }
+            transforms.push(TransformStamped {
+                header: header.clone(),
+                child_frame_id: b.name.clone(),
+                transform: transform(&b.pose),
+            });
+        }
+        // Links outside the fluid still move with their robot.
+        for rig in &w.bodies.rigs {
+            for ((name, _), pose) in rig.links.iter().zip(rig.link_poses()) {
+                if !named.contains(name) {
+                    transforms.push(TransformStamped {
+                        header: header.clone(),
+                        child_frame_id: name.clone(),
+                        transform: transform(&pose),
+                    });
+                }
+            }
+        }
+        if !transforms.is_empty() {
+            let _ = bridge.tf.publish(TfMessage { transforms });
+        }
+    }
+    if cloud {
+        let k = s.cloud_decimation.max(1);
+        let f = &w.fluid;
+        let n = f.len().div_ceil(k);
+        cloud::fill(fluid_cloud, header.clone(), n, |i| {
+            let j = i * k;
+            let p = from_sim::<D>(&f.x[j]);
+            CloudPoint {
+                position: [p.x as f32, p.y as f32, p.z as f32],
+                speed: f.v[j].norm(),
+                vorticity: 0.0,
+                density: f.density[j],
+                lifetime: 0.0,
+                kind: KIND_FLUID,
+            }
+        });
+        let _ = bridge.points.publish(fluid_cloud.clone());
+        let first = w.first_body_particle();
+        let walls = &w.walls;
+        let m = (walls.len() - first).div_ceil(k);
+        cloud::fill(solid_cloud, header, m, |i| {
+            let j = first + i * k;
+            let p = from_sim::<D>(&walls.x[j]);
+            CloudPoint {
+                position: [p.x as f32, p.y as f32, p.z as f32],
+                speed: walls.v[j].norm(),
+                vorticity: 0.0,
+                density: 0.0,
+                lifetime: 0.0,
+                kind: KIND_SOLID,
+            }
+        });
+        let _ = bridge.solid_points.publish(solid_cloud.clone());
+    }
+}
