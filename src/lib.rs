@@ -12,5 +12,6 @@
 pub mod analysis;
 pub mod cases;
 pub mod robot;
+pub mod ros;
 pub mod scene;
 pub mod sim;

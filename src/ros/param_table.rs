@@ -1,0 +1,940 @@
+//! The one parameter table of the node (issue 5 item 2, issue 6 items 1 and 3): name, type,
+//! default, unit, range and description of every node parameter, and whether it may be set at
+//! runtime. It drives validation ([`NodeConfig`]), `--help` ([`help_text`]) and the ROS parameter
+//! services ([`NodeConfig::parameters`], [`NodeConfig::set`]), so they never disagree.
+//!
+//! Node parameters and scene fields share one namespace: any name that is not a node parameter
+//! (and does not start with a node prefix, [`NODE_PREFIXES`]) is a dotted scene field, handed to
+//! the scene loader as a `(dotted key, YAML text)` override, which validates it.
+
+use crate::ros::args::{self, ArgsError, Command, RosArgs};
+use crate::ros::params::{ParamValue, ParamsError, ParamsFile, Source};
+use std::fmt;
+
+/// A parameter's ROS type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamType {
+    Bool,
+    Integer,
+    Double,
+    String,
+    StringArray,
+}
+
+impl fmt::Display for ParamType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ParamType::Bool => "bool",
+            ParamType::Integer => "int",
+            ParamType::Double => "double",
+            ParamType::String => "string",
+            ParamType::StringArray => "string[]",
+        })
+    }
+}
+
+/// The values a parameter accepts beyond its type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Range {
+    Any,
+    /// ≥ the bound (and finite).
+    AtLeast(f64),
+    /// > the bound (and finite).
+    Above(f64),
+    /// Finite.
+    Finite,
+    /// One of these strings.
+    OneOf(&'static [&'static str]),
+    /// A tf frame id: non-empty, no leading `/`, no whitespace.
+    FrameId,
+    /// Only `false` (`use_sim_time`: the node owns `/clock`).
+    FalseOnly,
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Range::Any => Ok(()),
+            Range::AtLeast(x) => write!(f, "≥ {x}"),
+            Range::Above(x) => write!(f, "> {x}"),
+            Range::Finite => f.write_str("finite"),
+            Range::OneOf(v) => f.write_str(&v.join(" | ")),
+            Range::FrameId => f.write_str("frame id, no leading '/'"),
+            Range::FalseOnly => f.write_str("false only"),
+        }
+    }
+}
+
+/// One row of the parameter table.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    pub ty: ParamType,
+    /// The default as YAML text, typed like a `-p` value; `None` where the default is derived at
+    /// start ([`ParamSpec::default_note`] says how).
+    pub default: Option<&'static str>,
+    /// What the default means, or how a derived default is found.
+    pub default_note: &'static str,
+    /// SI unit ("" for none).
+    pub unit: &'static str,
+    pub range: Range,
+    pub description: &'static str,
+    /// Settable while the node runs (`ros2 param set`); the others are read-only after start.
+    pub runtime: bool,
+}
+
+/// `qos_overrides./fluid_node/points.publisher.reliability`, verbatim from issue 5.
+pub const POINTS_RELIABILITY: &str = "qos_overrides./fluid_node/points.publisher.reliability";
+/// `qos_overrides./fluid_node/points.publisher.depth`, verbatim from issue 5.
+pub const POINTS_DEPTH: &str = "qos_overrides./fluid_node/points.publisher.depth";
+
+/// Name prefixes owned by the node: a name under them that is not in [`PARAMS`] is an error, never
+/// a scene field, and no scene key may start with them.
+pub const NODE_PREFIXES: &[&str] = &["record.", "replay.", "qos_overrides."];
+
+/// Every node parameter. Names, types and defaults are contracts (issues 5 and 6).
+pub const PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "scene",
+        ty: ParamType::String,
+        default: None,
+        default_note: "the embedded config/default.yaml",
+        unit: "",
+        range: Range::Any,
+        description: "scene file (YAML)",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "duration",
+        ty: ParamType::Double,
+        default: None,
+        default_note: "the scene's time.duration",
+        unit: "s",
+        range: Range::AtLeast(0.0),
+        description: "simulated time to run, 0 = until stopped; at its end the node finishes its \
+                      outputs and exits 0",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "real_time_factor",
+        ty: ParamType::Double,
+        default: Some("1.0"),
+        default_note: "paced to the wall clock",
+        unit: "",
+        range: Range::AtLeast(0.0),
+        description: "simulated s per wall s: 1.0 = paced to the wall clock, 0 = as fast as \
+                      possible",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "threads",
+        ty: ParamType::Integer,
+        default: Some("0"),
+        default_note: "all cores",
+        unit: "",
+        range: Range::AtLeast(0.0),
+        description: "worker threads, 0 = all cores",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "world_frame",
+        ty: ParamType::String,
+        default: Some("world"),
+        default_note: "",
+        unit: "",
+        range: Range::FrameId,
+        description: "frame_id of clouds and /tf parents; poses must be given in it",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "cloud_rate",
+        ty: ParamType::Double,
+        default: Some("30.0"),
+        default_note: "",
+        unit: "Hz",
+        range: Range::AtLeast(0.0),
+        description: "~/points and ~/solid_points rate in simulated time, 0 = every step",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "tf_rate",
+        ty: ParamType::Double,
+        default: Some("50.0"),
+        default_note: "",
+        unit: "Hz",
+        range: Range::AtLeast(0.0),
+        description: "/tf rate in simulated time, 0 = every step",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "wrench_rate",
+        ty: ParamType::Double,
+        default: Some("0.0"),
+        default_note: "every step",
+        unit: "Hz",
+        range: Range::AtLeast(0.0),
+        description: "~/<link>/wrench rate in simulated time, 0 = every step",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "cloud_decimation",
+        ty: ParamType::Integer,
+        default: Some("1"),
+        default_note: "every particle",
+        unit: "",
+        range: Range::AtLeast(1.0),
+        description: "publish every n-th fluid particle in ~/points",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "pose_speed_limit",
+        ty: ParamType::Double,
+        default: Some("2.0"),
+        default_note: "",
+        unit: "m/s",
+        range: Range::Above(0.0),
+        description: "a commanded pose jump faster than this is clamped (the body moves toward \
+                      the target at this speed)",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "publish_tf",
+        ty: ParamType::Bool,
+        default: Some("true"),
+        default_note: "",
+        unit: "",
+        range: Range::Any,
+        description: "publish /tf for every body link",
+        runtime: true,
+    },
+    ParamSpec {
+        name: "record.enabled",
+        ty: ParamType::Bool,
+        default: Some("true"),
+        default_note: "",
+        unit: "",
+        range: Range::Any,
+        description: "record a rosbag2 (MCAP) bag of inputs and outputs",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "record.path",
+        ty: ParamType::String,
+        default: None,
+        default_note: "bags/fluid_node_YYYY_MM_DD-HH_MM_SS (UTC) under the working directory",
+        unit: "",
+        range: Range::Any,
+        description: "rosbag2 directory to create; an existing directory is an error",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "record.topics",
+        ty: ParamType::StringArray,
+        default: Some("[]"),
+        default_note: "empty = all topics",
+        unit: "",
+        range: Range::Any,
+        description: "topics to record",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "record.max_bytes",
+        ty: ParamType::Integer,
+        default: Some("0"),
+        default_note: "no split",
+        unit: "B",
+        range: Range::AtLeast(0.0),
+        description: "split the bag into <name>_1.mcap, ... at this size, as rosbag2 does; \
+                      0 = never",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "replay.bag",
+        ty: ParamType::String,
+        default: None,
+        default_note: "none: no replay",
+        unit: "",
+        range: Range::Any,
+        description: "rosbag2 directory whose /joint_states, ~/<link>/pose or /tf drive the \
+                      kinematic bodies",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "replay.offset",
+        ty: ParamType::Double,
+        default: Some("0.0"),
+        default_note: "",
+        unit: "s",
+        range: Range::Finite,
+        description: "shifts the replayed bag: its first input message is simulated t = offset",
+        runtime: false,
+    },
+    ParamSpec {
+        name: POINTS_RELIABILITY,
+        ty: ParamType::String,
+        default: Some("best_effort"),
+        default_note: "SensorDataQoS",
+        unit: "",
+        range: Range::OneOf(&["reliable", "best_effort"]),
+        description: "~/points publisher reliability (reliable also reaches reliable \
+                      subscribers such as RViz's default)",
+        runtime: false,
+    },
+    ParamSpec {
+        name: POINTS_DEPTH,
+        ty: ParamType::Integer,
+        default: Some("5"),
+        default_note: "SensorDataQoS",
+        unit: "",
+        range: Range::AtLeast(1.0),
+        description: "~/points publisher history depth (keep last)",
+        runtime: false,
+    },
+    ParamSpec {
+        name: "use_sim_time",
+        ty: ParamType::Bool,
+        default: Some("false"),
+        default_note: "",
+        unit: "",
+        range: Range::FalseOnly,
+        description: "built in; the node owns /clock, so only false is accepted",
+        runtime: false,
+    },
+];
+
+/// The table row of a node parameter.
+pub fn spec(name: &str) -> Option<&'static ParamSpec> {
+    PARAMS.iter().find(|p| p.name == name)
+}
+
+/// Whether `name` belongs to the node (a parameter, or under a node prefix) rather than the scene.
+pub fn is_node_name(name: &str) -> bool {
+    spec(name).is_some() || NODE_PREFIXES.iter().any(|p| name.starts_with(p))
+}
+
+/// Reliability of a publisher.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reliability {
+    Reliable,
+    BestEffort,
+}
+
+impl Reliability {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Reliability::Reliable => "reliable",
+            Reliability::BestEffort => "best_effort",
+        }
+    }
+}
+
+/// `record.*` (issue 6 item 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordConfig {
+    pub enabled: bool,
+    /// The rosbag2 directory; the dated default is filled in at start.
+    pub path: String,
+    /// Empty = all topics.
+    pub topics: Vec<String>,
+    /// Bytes per file before a split; 0 = never.
+    pub max_bytes: u64,
+}
+
+/// `replay.*` (issue 6 item 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayConfig {
+    /// `None` = no replay.
+    pub bag: Option<String>,
+    /// s.
+    pub offset: f64,
+}
+
+/// `qos_overrides./fluid_node/points.publisher.*`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointsQos {
+    pub reliability: Reliability,
+    pub depth: usize,
+}
+
+/// The typed, validated node configuration: every node parameter as a field, the ROS arguments,
+/// and the scene overrides (every other name).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeConfig {
+    /// The parsed `--ros-args` (remaps, `__node`/`__ns`, log levels, params files).
+    pub ros: RosArgs,
+    /// Scene file; `None` = the embedded default scene.
+    pub scene: Option<String>,
+    /// s of simulated time; `None` = the scene's `time.duration` (see [`NodeConfig::duration_or`]);
+    /// 0 = until stopped.
+    pub duration: Option<f64>,
+    /// 1.0 = paced to the wall clock, 0 = as fast as possible. Runtime.
+    pub real_time_factor: f64,
+    /// Worker threads, 0 = all cores.
+    pub threads: usize,
+    pub world_frame: String,
+    /// Hz of simulated time, 0 = every step. Runtime.
+    pub cloud_rate: f64,
+    /// Hz of simulated time, 0 = every step. Runtime.
+    pub tf_rate: f64,
+    /// Hz of simulated time, 0 = every step. Runtime.
+    pub wrench_rate: f64,
+    /// ≥ 1. Runtime.
+    pub cloud_decimation: usize,
+    /// m/s, > 0. Runtime.
+    pub pose_speed_limit: f64,
+    /// Runtime.
+    pub publish_tf: bool,
+    pub record: RecordConfig,
+    pub replay: ReplayConfig,
+    pub points_qos: PointsQos,
+    /// Always false (the node owns `/clock`).
+    pub use_sim_time: bool,
+    /// Every name that is not a node parameter: (dotted scene field, value as YAML text), for
+    /// `Scene::from_yaml(text, file, &scene_overrides)`, in the order they were first given.
+    pub scene_overrides: Vec<(String, String)>,
+    /// Where each parameter that is not at its default was set (the last setting), in order.
+    pub sources: Vec<(String, Source)>,
+}
+
+/// A parameter as the ROS parameter services show it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamEntry {
+    pub name: String,
+    pub value: ParamValue,
+    pub description: String,
+    pub read_only: bool,
+    /// `None` for scene fields (their type is the scene's).
+    pub ty: Option<ParamType>,
+}
+
+/// A configuration that cannot be built; messages name the parameter and where it came from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error(transparent)]
+    Args(#[from] ArgsError),
+    #[error(transparent)]
+    Params(#[from] ParamsError),
+    #[error("parameter '{name}' ({from}): {message}")]
+    Invalid {
+        name: String,
+        from: Source,
+        message: String,
+    },
+}
+
+/// What `fluid_node` was asked to do, with the configuration built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Invocation {
+    Run(Box<NodeConfig>),
+    Help,
+    Bag(Vec<String>),
+    Render(Vec<String>),
+}
+
+/// Parses the arguments after the program name and, to run the node, builds its configuration.
+pub fn from_command_line(argv: &[String]) -> Result<Invocation, ConfigError> {
+    Ok(match args::parse_command_line(argv)? {
+        Command::Run(a) => Invocation::Run(Box::new(NodeConfig::from_ros_args(&a)?)),
+        Command::Help => Invocation::Help,
+        Command::Bag(a) => Invocation::Bag(a),
+        Command::Render(a) => Invocation::Render(a),
+    })
+}
+
+/// The parameters that apply to this node, in the order they apply (later wins): each params file
+/// in command-line order (within a file, wildcard sections before exact ones), then every `-p`
+/// rule in command-line order, so `-p` wins over every file.
+///
+/// rcl itself folds `-p` and params files into one table in command-line order, and rclcpp then
+/// applies matching node keys in unspecified order (an unordered map); this order is the
+/// documented intent ("-p overrides", "later files win"), made deterministic.
+pub fn resolve(args: &RosArgs) -> Result<Vec<(String, ParamValue, Source)>, ParamsError> {
+    let fqn = args.fully_qualified_name();
+    let mut out: Vec<(String, ParamValue, Source)> = Vec::new();
+    let mut put = |name: String, value: ParamValue, src: Source| match out
+        .iter_mut()
+        .find(|(n, _, _)| *n == name)
+    {
+        Some(slot) => {
+            slot.1 = value;
+            slot.2 = src;
+        }
+        None => out.push((name, value, src)),
+    };
+    for path in &args.params_files {
+        let file = ParamsFile::load(path)?;
+        for (n, v) in file.params_for(&fqn) {
+            put(n, v, Source::File(path.clone()));
+        }
+    }
+    for rule in &args.params {
+        if rule.node.as_deref().is_none_or(|n| args.scope_matches(n)) {
+            put(rule.name.clone(), rule.value.clone(), Source::CommandLine);
+        }
+    }
+    Ok(out)
+}
+
+impl NodeConfig {
+    /// Every parameter at its table default (record.path: the dated default for now).
+    pub fn defaults() -> NodeConfig {
+        let mut c = NodeConfig {
+            ros: RosArgs::default(),
+            scene: None,
+            duration: None,
+            real_time_factor: 0.0,
+            threads: 0,
+            world_frame: String::new(),
+            cloud_rate: 0.0,
+            tf_rate: 0.0,
+            wrench_rate: 0.0,
+            cloud_decimation: 1,
+            pose_speed_limit: 0.0,
+            publish_tf: false,
+            record: RecordConfig {
+                enabled: false,
+                path: default_record_path(std::time::SystemTime::now()),
+                topics: Vec::new(),
+                max_bytes: 0,
+            },
+            replay: ReplayConfig {
+                bag: None,
+                offset: 0.0,
+            },
+            points_qos: PointsQos {
+                reliability: Reliability::BestEffort,
+                depth: 1,
+            },
+            use_sim_time: false,
+            scene_overrides: Vec::new(),
+            sources: Vec::new(),
+        };
+        for p in PARAMS {
+            if let Some(d) = p.default {
+                let v = ParamValue::from_yaml_text(d).expect("table default is valid YAML");
+                c.apply(p, v, &Source::Default)
+                    .expect("table default passes its own checks");
+            }
+        }
+        c
+    }
+
+    /// Builds the configuration from parsed ROS arguments: reads the params files, matches them
+    /// to this node's name and namespace, applies `-p`, types and validates every node parameter,
+    /// and passes every other name through as a scene override.
+    pub fn from_ros_args(args: &RosArgs) -> Result<NodeConfig, ConfigError> {
+        let mut c = NodeConfig::defaults();
+        c.ros = args.clone();
+        for (name, value, src) in resolve(args)? {
+            match spec(&name) {
+                Some(p) => c.apply(p, value, &src)?,
+                None if is_node_name(&name) => {
+                    let prefix = NODE_PREFIXES
+                        .iter()
+                        .find(|p| name.starts_with(*p))
+                        .copied()
+                        .unwrap_or("");
+                    let known: Vec<&str> = PARAMS
+                        .iter()
+                        .map(|p| p.name)
+                        .filter(|n| n.starts_with(prefix))
+                        .collect();
+                    return Err(ConfigError::Invalid {
+                        name,
+                        from: src,
+                        message: format!(
+                            "not a node parameter (under '{prefix}' there are: {})",
+                            known.join(", ")
+                        ),
+                    });
+                }
+                None => {
+                    if matches!(value, ParamValue::NotSet) {
+                        continue;
+                    }
+                    c.scene_overrides.push((name.clone(), value.to_yaml_text()));
+                    c.note_source(&name, src);
+                }
+            }
+        }
+        Ok(c)
+    }
+
+    /// `duration`, or the scene's `time.duration` when it was not given.
+    pub fn duration_or(&self, scene_duration: f64) -> f64 {
+        self.duration.unwrap_or(scene_duration)
+    }
+
+    fn note_source(&mut self, name: &str, src: Source) {
+        if src == Source::Default {
+            return;
+        }
+        match self.sources.iter_mut().find(|(n, _)| n == name) {
+            Some(slot) => slot.1 = src,
+            None => self.sources.push((name.to_string(), src)),
+        }
+    }
+
+    /// Sets a runtime-settable parameter (for `ros2 param set`), validated like a start-up value.
+    /// Read-only parameters, scene fields and unknown names are refused.
+    pub fn set(&mut self, name: &str, value: ParamValue) -> Result<(), ConfigError> {
+        let invalid = |message: String| ConfigError::Invalid {
+            name: name.to_string(),
+            from: Source::Runtime,
+            message,
+        };
+        let p = spec(name).ok_or_else(|| {
+            invalid("not a node parameter (scene fields are read-only while running)".into())
+        })?;
+        if !p.runtime {
+            return Err(invalid(
+                "read-only: set it at start (-p or --params-file)".into(),
+            ));
+        }
+        self.apply(p, value, &Source::Runtime)
+    }
+
+    /// The current value of a node parameter (`NotSet` for a derived default not yet known).
+    pub fn value(&self, name: &str) -> Option<ParamValue> {
+        use ParamValue as V;
+        let s = |x: &str| V::String(x.to_string());
+        Some(match name {
+            "scene" => self.scene.as_deref().map_or(V::NotSet, s),
+            "duration" => self.duration.map_or(V::NotSet, V::Double),
+            "real_time_factor" => V::Double(self.real_time_factor),
+            "threads" => V::Integer(self.threads as i64),
+            "world_frame" => s(&self.world_frame),
+            "cloud_rate" => V::Double(self.cloud_rate),
+            "tf_rate" => V::Double(self.tf_rate),
+            "wrench_rate" => V::Double(self.wrench_rate),
+            "cloud_decimation" => V::Integer(self.cloud_decimation as i64),
+            "pose_speed_limit" => V::Double(self.pose_speed_limit),
+            "publish_tf" => V::Bool(self.publish_tf),
+            "record.enabled" => V::Bool(self.record.enabled),
+            "record.path" => s(&self.record.path),
+            "record.topics" => V::StringArray(self.record.topics.clone()),
+            "record.max_bytes" => V::Integer(self.record.max_bytes as i64),
+            "replay.bag" => self.replay.bag.as_deref().map_or(V::NotSet, s),
+            "replay.offset" => V::Double(self.replay.offset),
+            POINTS_RELIABILITY => s(self.points_qos.reliability.as_str()),
+            POINTS_DEPTH => V::Integer(self.points_qos.depth as i64),
+            "use_sim_time" => V::Bool(self.use_sim_time),
+            _ => return None,
+        })
+    }
+
+    /// Every parameter for the ROS parameter services: the node parameters in table order with
+    /// their current values, then the scene overrides given at start (read-only).
+    pub fn parameters(&self) -> Vec<ParamEntry> {
+        let mut out: Vec<ParamEntry> = PARAMS
+            .iter()
+            .map(|p| ParamEntry {
+                name: p.name.to_string(),
+                value: self.value(p.name).unwrap_or(ParamValue::NotSet),
+                description: describe(p),
+                read_only: !p.runtime,
+                ty: Some(p.ty),
+            })
+            .collect();
+        for (k, v) in &self.scene_overrides {
+            let value = ParamValue::from_yaml_text(v).unwrap_or(ParamValue::String(v.clone()));
+            out.push(ParamEntry {
+                name: k.clone(),
+                value,
+                description: "scene field, set at start".into(),
+                read_only: true,
+                ty: None,
+            });
+        }
+        out
+    }
+
+    /// Types `value` for `p`, checks its range and stores it.
+    fn apply(&mut self, p: &ParamSpec, value: ParamValue, src: &Source) -> Result<(), ConfigError> {
+        let invalid = |message: String| ConfigError::Invalid {
+            name: p.name.to_string(),
+            from: src.clone(),
+            message,
+        };
+        let v = coerce(p.ty, value).map_err(invalid)?;
+        check_range(p, &v).map_err(invalid)?;
+        use ParamValue as V;
+        let text = |v: &V| match v {
+            V::String(s) => s.clone(),
+            _ => String::new(),
+        };
+        let float = |v: &V| match v {
+            V::Double(d) => *d,
+            _ => 0.0,
+        };
+        let int = |v: &V| match v {
+            V::Integer(i) => *i,
+            _ => 0,
+        };
+        let boolean = |v: &V| matches!(v, V::Bool(true));
+        match p.name {
+            "scene" => self.scene = Some(text(&v)).filter(|s| !s.is_empty()),
+            "duration" => self.duration = Some(float(&v)),
+            "real_time_factor" => self.real_time_factor = float(&v),
+            "threads" => self.threads = int(&v) as usize,
+            "world_frame" => self.world_frame = text(&v),
+            "cloud_rate" => self.cloud_rate = float(&v),
+            "tf_rate" => self.tf_rate = float(&v),
+            "wrench_rate" => self.wrench_rate = float(&v),
+            "cloud_decimation" => self.cloud_decimation = int(&v) as usize,
+            "pose_speed_limit" => self.pose_speed_limit = float(&v),
+            "publish_tf" => self.publish_tf = boolean(&v),
+            "record.enabled" => self.record.enabled = boolean(&v),
+            "record.path" => {
+                let t = text(&v);
+                if !t.is_empty() {
+                    self.record.path = t;
+                }
+            }
+            "record.topics" => {
+                self.record.topics = match v {
+                    V::StringArray(a) => a,
+                    _ => Vec::new(),
+                }
+            }
+            "record.max_bytes" => self.record.max_bytes = int(&v) as u64,
+            "replay.bag" => self.replay.bag = Some(text(&v)).filter(|s| !s.is_empty()),
+            "replay.offset" => self.replay.offset = float(&v),
+            POINTS_RELIABILITY => {
+                self.points_qos.reliability = if text(&v) == "reliable" {
+                    Reliability::Reliable
+                } else {
+                    Reliability::BestEffort
+                }
+            }
+            POINTS_DEPTH => self.points_qos.depth = int(&v) as usize,
+            "use_sim_time" => self.use_sim_time = boolean(&v),
+            other => unreachable!("parameter {other} is in the table but not in NodeConfig"),
+        }
+        self.note_source(p.name, src.clone());
+        Ok(())
+    }
+}
+
+/// The value in the parameter's type: an integer is accepted for a double, an empty list for any
+/// array; nothing else converts (a string "3" is not an integer, 3 is not a bool).
+fn coerce(ty: ParamType, v: ParamValue) -> Result<ParamValue, String> {
+    use ParamValue as V;
+    let ok = match (ty, &v) {
+        (ParamType::Bool, V::Bool(_))
+        | (ParamType::Integer, V::Integer(_))
+        | (ParamType::Double, V::Double(_))
+        | (ParamType::String, V::String(_))
+        | (ParamType::StringArray, V::StringArray(_)) => true,
+        (ParamType::Double, V::Integer(i)) => return Ok(V::Double(*i as f64)),
+        _ => false,
+    };
+    if ok {
+        return Ok(v);
+    }
+    let hint = match (ty, &v) {
+        (ParamType::String, _) => " (quote it to make it a string: 'value')",
+        (ParamType::StringArray, _) => " (e.g. ['/tf', '/clock'])",
+        (ParamType::Bool, _) => " (true or false)",
+        _ => "",
+    };
+    Err(format!(
+        "expected {}, got {} {v}{hint}",
+        type_words(ty),
+        v.type_name()
+    ))
+}
+
+fn type_words(ty: ParamType) -> &'static str {
+    match ty {
+        ParamType::Bool => "a bool",
+        ParamType::Integer => "an integer",
+        ParamType::Double => "a double",
+        ParamType::String => "a string",
+        ParamType::StringArray => "a string array",
+    }
+}
+
+fn check_range(p: &ParamSpec, v: &ParamValue) -> Result<(), String> {
+    let num = match v {
+        ParamValue::Integer(i) => Some(*i as f64),
+        ParamValue::Double(d) => Some(*d),
+        _ => None,
+    };
+    let unit = if p.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", p.unit)
+    };
+    match p.range {
+        Range::Any => Ok(()),
+        Range::AtLeast(lo) => match num {
+            Some(x) if x.is_finite() && x >= lo => Ok(()),
+            _ => Err(format!("must be ≥ {lo}{unit}, got {v}")),
+        },
+        Range::Above(lo) => match num {
+            Some(x) if x.is_finite() && x > lo => Ok(()),
+            _ => Err(format!("must be > {lo}{unit}, got {v}")),
+        },
+        Range::Finite => match num {
+            Some(x) if x.is_finite() => Ok(()),
+            _ => Err(format!("must be finite, got {v}")),
+        },
+        Range::OneOf(allowed) => match v {
+            ParamValue::String(s) if allowed.contains(&s.as_str()) => Ok(()),
+            _ => Err(format!("must be one of {}, got {v}", allowed.join(", "))),
+        },
+        Range::FrameId => match v {
+            ParamValue::String(s)
+                if !s.is_empty() && !s.starts_with('/') && !s.contains(char::is_whitespace) =>
+            {
+                Ok(())
+            }
+            _ => Err(format!(
+                "must be a frame id (non-empty, no leading '/', no spaces), got {v}"
+            )),
+        },
+        Range::FalseOnly => match v {
+            ParamValue::Bool(false) => Ok(()),
+            _ => Err(
+                "refused: fluid_node owns /clock (it publishes the simulated time there), \
+                      so it cannot follow another clock; leave use_sim_time false and set it \
+                      true on the nodes that consume /clock"
+                    .into(),
+            ),
+        },
+    }
+}
+
+/// The description with type, default, unit, range and the runtime flag, for ROS descriptors.
+fn describe(p: &ParamSpec) -> String {
+    let mut s = p.description.to_string();
+    if !p.unit.is_empty() {
+        s.push_str(&format!(" [{}]", p.unit));
+    }
+    s.push_str(&format!("; default: {}", default_words(p)));
+    let r = p.range.to_string();
+    if !r.is_empty() {
+        s.push_str(&format!("; range: {r}"));
+    }
+    s.push_str(if p.runtime {
+        "; settable at runtime"
+    } else {
+        "; read-only after start"
+    });
+    s
+}
+
+fn default_words(p: &ParamSpec) -> String {
+    match (p.default, p.default_note) {
+        (Some(d), "") => d.to_string(),
+        (Some(d), note) => format!("{d} ({note})"),
+        (None, note) => note.to_string(),
+    }
+}
+
+/// The `--help` text: usage lines, the ROS arguments, and every parameter of the table with type,
+/// default, unit, range, description and whether it is settable at runtime.
+pub fn help_text() -> String {
+    let mut s = String::from(
+        "fluid_node: a particle fluid (PCISPH) for robots to interact with, as a ROS 2 node
+
+usage:
+  fluid_node [--ros-args ROS_ARGS... [--]]...
+  fluid_node bag recover|info <dir>
+  fluid_node render ...
+  fluid_node -h | --help
+
+ROS arguments (several --ros-args blocks are allowed):
+  -p, --param NAME:=VALUE     set a parameter; VALUE is YAML: 1 int, 1.0 double, true bool,
+                              [1, 2] array, 'x' or text string; NODE:NAME:=VALUE scopes it
+  --params-file FILE          ROS 2 params YAML (fluid_node: ros__parameters:, /**, /ns/node,
+                              nested maps as dotted names); later files win, -p wins over files
+  -r, --remap FROM:=TO        remap a topic or service (NODE:FROM:=TO for one node)
+  -r __node:=NAME             rename the node (default fluid_node)
+  -r __ns:=/NS                set the node's namespace (default /)
+  --log-level LEVEL           debug, info, warn, error or fatal (or LOGGER:=LEVEL)
+
+parameters (runtime = settable with ros2 param set while running):
+",
+    );
+    for p in PARAMS {
+        let unit = if p.unit.is_empty() {
+            String::new()
+        } else {
+            format!("  unit {}", p.unit)
+        };
+        let range = p.range.to_string();
+        let range = if range.is_empty() {
+            String::new()
+        } else {
+            format!("  range {range}")
+        };
+        s.push_str(&format!(
+            "  {}  ({}{}{}{})\n      {}; default: {}\n",
+            p.name,
+            p.ty,
+            unit,
+            range,
+            if p.runtime { ", runtime" } else { "" },
+            p.description,
+            default_words(p),
+        ));
+    }
+    s.push_str(
+        "  <scene field>  (the field's type)
+      any other name is a scene field by dotted name, e.g. -p fluid.viscosity:=0.3
+      (node parameters and scene keys share one namespace; read-only after start)
+",
+    );
+    s
+}
+
+/// `bags/fluid_node_YYYY_MM_DD-HH_MM_SS` (UTC) for a start time, the rosbag2 naming.
+pub fn default_record_path(now: std::time::SystemTime) -> String {
+    let secs = now
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "bags/fluid_node_{y:04}_{m:02}_{d:02}-{:02}_{:02}_{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_their_own_checks_and_every_param_has_a_field() {
+        let c = NodeConfig::defaults();
+        for p in PARAMS {
+            assert!(c.value(p.name).is_some(), "{} has no field", p.name);
+        }
+        assert_eq!(c.cloud_rate, 30.0);
+        assert_eq!(c.points_qos.reliability, Reliability::BestEffort);
+    }
+
+    #[test]
+    fn record_path_date() {
+        let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_700_000_000);
+        assert_eq!(
+            default_record_path(t),
+            "bags/fluid_node_2023_11_14-22_13_20"
+        );
+    }
+}
