@@ -1,76 +1,15 @@
 //! fluid_node: runs a scene headless (the ROS 2 side arrives in a later release) and prints
-//! progress and a summary. Command line in the `ros2 run` style:
-//! `fluid_node [--ros-args -p name:=value ...]`, where `scene` names a scene file, `duration`
-//! (s, simulated) and `threads` are node parameters, and any other name is a dotted scene field.
+//! progress and a summary. Command line in the `ros2 run` style (`fluid_node --help`; parsed by
+//! `fluid_node::ros`): `scene`, `duration` (s, simulated; 0 = until stopped) and `threads` are
+//! honoured here, and any name that is not a node parameter is a dotted scene field.
 
 use anyhow::{bail, Context};
+use fluid_node::ros::Invocation;
 use fluid_node::scene::{build, Scene};
 use fluid_node::with_world;
 use std::time::Instant;
 
 const DEFAULT_SCENE: &str = include_str!("../config/default.yaml");
-
-const HELP: &str = "fluid_node: a particle fluid (PCISPH) for robots to interact with
-
-usage: fluid_node [--ros-args (-p name:=value)... [--]]
-
-parameters:
-  scene     string  scene file (default: the embedded config/default.yaml)
-  duration  double  s of simulated time (default: the scene's time.duration)
-  threads   int     worker threads, 0 = all cores (default 0)
-  <field>   any     a scene field by dotted name, e.g. -p fluid.viscosity:=0.3
-";
-
-struct Args {
-    scene: Option<String>,
-    duration: Option<f64>,
-    threads: usize,
-    overrides: Vec<(String, String)>,
-}
-
-fn parse_args(args: &[String]) -> anyhow::Result<Option<Args>> {
-    let mut out = Args {
-        scene: None,
-        duration: None,
-        threads: 0,
-        overrides: Vec::new(),
-    };
-    let mut it = args.iter();
-    let mut in_ros = false;
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "-h" | "--help" => return Ok(None),
-            "--ros-args" => in_ros = true,
-            "--" => in_ros = false,
-            "-p" | "--param" if in_ros => {
-                let kv = it.next().context("-p needs name:=value")?;
-                let (k, v) = kv
-                    .split_once(":=")
-                    .with_context(|| format!("-p {kv}: expected name:=value"))?;
-                match k {
-                    "scene" => out.scene = Some(v.to_string()),
-                    "duration" => {
-                        let d: f64 = v
-                            .parse()
-                            .with_context(|| format!("-p duration:={v}: not a number"))?;
-                        if !(d.is_finite() && d >= 0.0) {
-                            bail!("-p duration:={v}: must be ≥ 0 (s)");
-                        }
-                        out.duration = Some(d);
-                    }
-                    "threads" => {
-                        out.threads = v
-                            .parse()
-                            .with_context(|| format!("-p threads:={v}: not an integer"))?
-                    }
-                    _ => out.overrides.push((k.to_string(), v.to_string())),
-                }
-            }
-            other => bail!("unexpected argument '{other}' (see --help)"),
-        }
-    }
-    Ok(Some(out))
-}
 
 fn main() {
     // A clear one-line error and a non-zero exit, never a backtrace.
@@ -82,9 +21,14 @@ fn main() {
 
 fn run() -> anyhow::Result<()> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
-    let Some(args) = parse_args(&argv)? else {
-        print!("{HELP}");
-        return Ok(());
+    let args = match fluid_node::ros::from_command_line(&argv)? {
+        Invocation::Run(cfg) => cfg,
+        Invocation::Help => {
+            print!("{}", fluid_node::ros::help_text());
+            return Ok(());
+        }
+        Invocation::Bag(_) => bail!("'fluid_node bag' is not implemented yet"),
+        Invocation::Render(_) => bail!("'fluid_node render' is not implemented yet"),
     };
     if args.threads > 0 {
         rayon::ThreadPoolBuilder::new()
@@ -102,8 +46,12 @@ fn run() -> anyhow::Result<()> {
             "config/default.yaml (embedded)".to_string(),
         ),
     };
-    let scene = Scene::from_yaml(&text, &file, &args.overrides)?;
-    let duration = args.duration.unwrap_or(scene.time.duration);
+    let scene = Scene::from_yaml(&text, &file, &args.scene_overrides)?;
+    // 0 = until stopped (Ctrl-C).
+    let duration = match args.duration_or(scene.time.duration) {
+        d if d > 0.0 => d,
+        _ => f64::INFINITY,
+    };
     let mut world = build(&scene, &file)?;
     with_world!(&mut world, w => {
         eprintln!(
@@ -148,38 +96,4 @@ fn run() -> anyhow::Result<()> {
         }
     });
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn v(s: &[&str]) -> Vec<String> {
-        s.iter().map(|x| x.to_string()).collect()
-    }
-
-    #[test]
-    fn parses_ros_args() {
-        let a = parse_args(&v(&[
-            "--ros-args",
-            "-p",
-            "scene:=x.yaml",
-            "-p",
-            "duration:=2",
-            "-p",
-            "fluid.viscosity:=0.3",
-        ]))
-        .unwrap()
-        .unwrap();
-        assert_eq!(a.scene.as_deref(), Some("x.yaml"));
-        assert_eq!(a.duration, Some(2.0));
-        assert_eq!(
-            a.overrides,
-            vec![("fluid.viscosity".to_string(), "0.3".to_string())]
-        );
-        assert!(parse_args(&v(&["--help"])).unwrap().is_none());
-        assert!(parse_args(&v(&["--ros-args", "-p", "duration"])).is_err());
-        assert!(parse_args(&v(&["--ros-args", "-p", "duration:=-1"])).is_err());
-        assert!(parse_args(&v(&["stray"])).is_err());
-    }
 }

@@ -4,5 +4,6 @@
 
 mod bodies;
 mod fluid_core;
+mod node_args;
 mod robot;
 mod util;

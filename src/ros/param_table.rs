@@ -855,39 +855,49 @@ ROS arguments (several --ros-args blocks are allowed):
   -r __ns:=/NS                set the node's namespace (default /)
   --log-level LEVEL           debug, info, warn, error or fatal (or LOGGER:=LEVEL)
 
-parameters (runtime = settable with ros2 param set while running):
+parameters (name, type, unit, range, runtime = settable with ros2 param set while running):
 ",
     );
     for p in PARAMS {
-        let unit = if p.unit.is_empty() {
-            String::new()
-        } else {
-            format!("  unit {}", p.unit)
-        };
+        let mut facts = vec![p.ty.to_string()];
+        if !p.unit.is_empty() {
+            facts.push(p.unit.to_string());
+        }
         let range = p.range.to_string();
-        let range = if range.is_empty() {
-            String::new()
-        } else {
-            format!("  range {range}")
-        };
-        s.push_str(&format!(
-            "  {}  ({}{}{}{})\n      {}; default: {}\n",
-            p.name,
-            p.ty,
-            unit,
-            range,
-            if p.runtime { ", runtime" } else { "" },
-            p.description,
-            default_words(p),
-        ));
+        if !range.is_empty() {
+            facts.push(range);
+        }
+        facts.push(if p.runtime { "runtime" } else { "read-only" }.to_string());
+        s.push_str(&format!("  {:<28} {}\n", p.name, facts.join(", ")));
+        for line in wrap(p.description, 88) {
+            s.push_str(&format!("      {line}\n"));
+        }
+        s.push_str(&format!("      default: {}\n", default_words(p)));
     }
     s.push_str(
-        "  <scene field>  (the field's type)
+        "  <scene field>                the field's type, read-only
       any other name is a scene field by dotted name, e.g. -p fluid.viscosity:=0.3
       (node parameters and scene keys share one namespace; read-only after start)
 ",
     );
     s
+}
+
+/// Greedy word wrap at `width` columns.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
 }
 
 /// `bags/fluid_node_YYYY_MM_DD-HH_MM_SS` (UTC) for a start time, the rosbag2 naming.
