@@ -525,6 +525,20 @@ fluid_node:
         "nobody:wrench_rate:=3.0",
     ]);
     assert_eq!((c.cloud_rate, c.tf_rate, c.wrench_rate), (1.0, 2.0, 0.0));
+    // QoS overrides by the resolved topic name are an alias of the fixed name.
+    let c = config(&[
+        "--ros-args",
+        "-r",
+        "__node:=sim",
+        "-r",
+        "__ns:=/x",
+        "-p",
+        "qos_overrides./x/sim/points.publisher.depth:=7",
+        "-p",
+        "qos_overrides./x/sim/points.publisher.reliability:=reliable",
+    ]);
+    assert_eq!(c.points_qos.depth, 7);
+    assert_eq!(c.points_qos.reliability, Reliability::Reliable);
 }
 
 #[test]

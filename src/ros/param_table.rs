@@ -525,7 +525,9 @@ impl NodeConfig {
     pub fn from_ros_args(args: &RosArgs) -> Result<NodeConfig, ConfigError> {
         let mut c = NodeConfig::defaults();
         c.ros = args.clone();
+        let fqn = args.fully_qualified_name();
         for (name, value, src) in resolve(args)? {
+            let name = canonical_name(name, &fqn);
             match spec(&name) {
                 Some(p) => c.apply(p, value, &src)?,
                 None if is_node_name(&name) => {
@@ -713,6 +715,24 @@ impl NodeConfig {
         }
         self.note_source(p.name, src.clone());
         Ok(())
+    }
+}
+
+/// rclcpp names QoS overrides after the resolved topic: with `-r __node:=sim -r __ns:=/x` the
+/// cloud is `/x/sim/points`, so `qos_overrides./x/sim/points.publisher.depth` is accepted as an
+/// alias of the fixed name [`POINTS_DEPTH`] (likewise reliability).
+fn canonical_name(name: String, fqn: &str) -> String {
+    let Some(rest) = name
+        .strip_prefix("qos_overrides.")
+        .and_then(|r| r.strip_prefix(fqn))
+        .and_then(|r| r.strip_prefix("/points.publisher."))
+    else {
+        return name;
+    };
+    match rest {
+        "reliability" => POINTS_RELIABILITY.to_string(),
+        "depth" => POINTS_DEPTH.to_string(),
+        _ => name,
     }
 }
 
