@@ -1,79 +1,16 @@
-//! fluid_node: runs a scene headless (the ROS 2 side arrives in a later release) and prints
-//! progress and a summary. Command line in the `ros2 run` style:
-//! `fluid_node [--ros-args -p name:=value ...]`, where `scene` names a scene file, `duration`
-//! (s, simulated) and `threads` are node parameters, and any other name is a dotted scene field.
+//! fluid_node: the ROS 2 node. Command line in the `ros2 run` style (`fluid_node --help`, parsed by
+//! `fluid_node::ros`); with no arguments it runs the embedded default scene. Everything here is
+//! glue: command line → scene → world → `ros::node::run` → summary.
 
 use anyhow::{bail, Context};
-use fluid_node::ros::bridge::{BridgeOptions, Discovery};
+use fluid_node::ros::bridge::{to_ros, BridgeOptions, Discovery};
 use fluid_node::ros::names::NodeIdentity;
 use fluid_node::ros::node::RunSettings;
+use fluid_node::ros::{Invocation, NodeConfig, Reliability};
 use fluid_node::scene::{build, embedded, Scene};
 use fluid_node::with_world;
-use ros2_client::ParameterValue;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-
-const HELP: &str = "fluid_node: a particle fluid (PCISPH) for robots to interact with
-
-usage: fluid_node [--ros-args (-p name:=value)... [--]]
-
-parameters:
-  scene     string  scene file (default: the embedded config/default.yaml)
-  duration  double  s of simulated time (default: the scene's time.duration)
-  threads   int     worker threads, 0 = all cores (default 0)
-  <field>   any     a scene field by dotted name, e.g. -p fluid.viscosity:=0.3
-";
-
-struct Args {
-    scene: Option<String>,
-    duration: Option<f64>,
-    threads: usize,
-    overrides: Vec<(String, String)>,
-}
-
-fn parse_args(args: &[String]) -> anyhow::Result<Option<Args>> {
-    let mut out = Args {
-        scene: None,
-        duration: None,
-        threads: 0,
-        overrides: Vec::new(),
-    };
-    let mut it = args.iter();
-    let mut in_ros = false;
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "-h" | "--help" => return Ok(None),
-            "--ros-args" => in_ros = true,
-            "--" => in_ros = false,
-            "-p" | "--param" if in_ros => {
-                let kv = it.next().context("-p needs name:=value")?;
-                let (k, v) = kv
-                    .split_once(":=")
-                    .with_context(|| format!("-p {kv}: expected name:=value"))?;
-                match k {
-                    "scene" => out.scene = Some(v.to_string()),
-                    "duration" => {
-                        let d: f64 = v
-                            .parse()
-                            .with_context(|| format!("-p duration:={v}: not a number"))?;
-                        if !(d.is_finite() && d >= 0.0) {
-                            bail!("-p duration:={v}: must be ≥ 0 (s)");
-                        }
-                        out.duration = Some(d);
-                    }
-                    "threads" => {
-                        out.threads = v
-                            .parse()
-                            .with_context(|| format!("-p threads:={v}: not an integer"))?
-                    }
-                    _ => out.overrides.push((k.to_string(), v.to_string())),
-                }
-            }
-            other => bail!("unexpected argument '{other}' (see --help)"),
-        }
-    }
-    Ok(Some(out))
-}
 
 fn main() {
     // A clear one-line error and a non-zero exit, never a backtrace.
@@ -85,10 +22,18 @@ fn main() {
 
 fn run() -> anyhow::Result<()> {
     let argv: Vec<String> = std::env::args().skip(1).collect();
-    let Some(mut args) = parse_args(&argv)? else {
-        print!("{HELP}");
-        return Ok(());
+    let mut args = match fluid_node::ros::from_command_line(&argv)? {
+        Invocation::Run(cfg) => cfg,
+        Invocation::Help => {
+            print!("{}", fluid_node::ros::help_text());
+            return Ok(());
+        }
+        Invocation::Bag(_) => bail!("'fluid_node bag' is not implemented yet"),
+        Invocation::Render(_) => bail!("'fluid_node render' is not implemented yet"),
     };
+    if args.use_sim_time {
+        bail!("use_sim_time:=true: fluid_node publishes /clock itself and runs on its own simulated time; leave use_sim_time false");
+    }
     if args.threads > 0 {
         rayon::ThreadPoolBuilder::new()
             .num_threads(args.threads)
@@ -103,7 +48,7 @@ fn run() -> anyhow::Result<()> {
         None => {
             let dir = embedded::extract_package()
                 .context("writing the embedded default scene's URDF to the temporary directory")?;
-            args.overrides.insert(
+            args.scene_overrides.insert(
                 0,
                 ("packages.fluid_node".into(), format!("'{}'", dir.display())),
             );
@@ -113,10 +58,19 @@ fn run() -> anyhow::Result<()> {
             )
         }
     };
-    let scene = Scene::from_yaml(&text, &file, &args.overrides)?;
+    let scene = Scene::from_yaml(&text, &file, &args.scene_overrides)?;
+    args.duration.get_or_insert(scene.time.duration);
     let mut settings = RunSettings {
-        duration: args.duration.unwrap_or(scene.time.duration),
-        ..Default::default()
+        duration: args.duration_or(scene.time.duration),
+        real_time_factor: args.real_time_factor,
+        world_frame: args.world_frame.clone(),
+        cloud_rate: args.cloud_rate,
+        tf_rate: args.tf_rate,
+        wrench_rate: args.wrench_rate,
+        cloud_decimation: args.cloud_decimation,
+        pose_speed_limit: args.pose_speed_limit,
+        publish_tf: args.publish_tf,
+        progress: true,
     };
     let mut world = build(&scene, &file)?;
     // SIGINT and SIGTERM end the run between steps: outputs are finished, exit code 0.
@@ -140,7 +94,7 @@ fn run() -> anyhow::Result<()> {
         if w.removed_at_spawn > 0 {
             eprintln!("fluid_node: removed {} fluid particles spawned inside walls and bodies", w.removed_at_spawn);
         }
-        let options = bridge_options(w, discovery.clone(), &settings);
+        let options = bridge_options(w, discovery.clone(), &args);
         fluid_node::ros::node::run(&mut **w, &scene, &file, &mut settings, &options, Arc::clone(&stop))?
     });
     let n = summary.steps.max(1) as f64;
@@ -165,10 +119,11 @@ fn run() -> anyhow::Result<()> {
 fn bridge_options<const D: usize>(
     w: &fluid_node::sim::world::World<D>,
     discovery: Discovery,
-    s: &RunSettings,
+    cfg: &NodeConfig,
 ) -> BridgeOptions {
     use fluid_node::sim::bodies::BodyKind;
     let list = &w.bodies.list;
+    // A rig's root link takes pose commands unless the fluid moves it (dynamic, deformable).
     let pose_links = w
         .bodies
         .rigs
@@ -180,22 +135,26 @@ fn bridge_options<const D: usize>(
         })
         .map(|r| r.root_link.clone())
         .collect();
+    let params = cfg.parameters();
     BridgeOptions {
         identity: NodeIdentity {
-            name: "fluid_node".into(),
-            namespace: "/".into(),
+            name: cfg.ros.effective_node_name().to_string(),
+            namespace: cfg.ros.effective_namespace().to_string(),
         },
-        remaps: Vec::new(),
+        remaps: cfg.ros.remaps.clone(),
         discovery,
-        points_reliable: false,
-        points_depth: 5,
-        parameters: vec![
-            ("duration".into(), ParameterValue::Double(s.duration)),
-            ("world_frame".into(), ParameterValue::String(s.world_frame.clone())),
-            ("real_time_factor".into(), ParameterValue::Double(s.real_time_factor)),
-            ("cloud_rate".into(), ParameterValue::Double(s.cloud_rate)),
-        ],
-        runtime: vec!["real_time_factor".into(), "cloud_rate".into()],
+        points_reliable: cfg.points_qos.reliability == Reliability::Reliable,
+        points_depth: cfg.points_qos.depth,
+        runtime: params
+            .iter()
+            .filter(|p| !p.read_only)
+            .map(|p| p.name.clone())
+            .collect(),
+        parameters: params
+            .iter()
+            .filter(|p| p.name != "use_sim_time")
+            .map(|p| (p.name.clone(), to_ros(&p.value)))
+            .collect(),
         wrench_links: list.iter().map(|b| b.name.clone()).collect(),
         pose_links,
         wrench_cmd_links: list
@@ -203,39 +162,5 @@ fn bridge_options<const D: usize>(
             .filter(|b| b.kind == BodyKind::Dynamic)
             .map(|b| b.name.clone())
             .collect(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn v(s: &[&str]) -> Vec<String> {
-        s.iter().map(|x| x.to_string()).collect()
-    }
-
-    #[test]
-    fn parses_ros_args() {
-        let a = parse_args(&v(&[
-            "--ros-args",
-            "-p",
-            "scene:=x.yaml",
-            "-p",
-            "duration:=2",
-            "-p",
-            "fluid.viscosity:=0.3",
-        ]))
-        .unwrap()
-        .unwrap();
-        assert_eq!(a.scene.as_deref(), Some("x.yaml"));
-        assert_eq!(a.duration, Some(2.0));
-        assert_eq!(
-            a.overrides,
-            vec![("fluid.viscosity".to_string(), "0.3".to_string())]
-        );
-        assert!(parse_args(&v(&["--help"])).unwrap().is_none());
-        assert!(parse_args(&v(&["--ros-args", "-p", "duration"])).is_err());
-        assert!(parse_args(&v(&["--ros-args", "-p", "duration:=-1"])).is_err());
-        assert!(parse_args(&v(&["stray"])).is_err());
     }
 }

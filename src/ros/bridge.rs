@@ -90,6 +90,22 @@ pub struct Bridge {
     spinner: Option<std::thread::JoinHandle<()>>,
 }
 
+/// A parameter value as ros2-client declares it.
+pub fn to_ros(v: &super::params::ParamValue) -> ParameterValue {
+    use super::params::ParamValue as P;
+    match v {
+        P::NotSet => ParameterValue::NotSet,
+        P::Bool(b) => ParameterValue::Boolean(*b),
+        P::Integer(i) => ParameterValue::Integer(*i),
+        P::Double(d) => ParameterValue::Double(*d),
+        P::String(s) => ParameterValue::String(s.clone()),
+        P::BoolArray(a) => ParameterValue::BooleanArray(a.clone()),
+        P::IntegerArray(a) => ParameterValue::IntegerArray(a.clone()),
+        P::DoubleArray(a) => ParameterValue::DoubleArray(a.clone()),
+        P::StringArray(a) => ParameterValue::StringArray(a.clone()),
+    }
+}
+
 fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
         .reliability_reliable(WhenFull::Wait(Duration::from_millis(10)))

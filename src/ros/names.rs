@@ -1,13 +1,7 @@
 //! Topic and service names: `~/x`, relative and absolute names resolved against the node's name
 //! and namespace, then remapped as rcl does (ros2-client does neither; ../shared/ROS.md B1).
 
-/// One `-r from:=to` rule; `node` is set for the node-scoped form `node:from:=to`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Remap {
-    pub node: Option<String>,
-    pub from: String,
-    pub to: String,
-}
+pub use super::args::Remap;
 
 /// The node's identity on the graph.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -229,7 +229,8 @@ fn run_loop<const D: usize>(
             );
         }
         while let Ok((name, value)) = bridge.parameter_changes.try_recv() {
-            if s.apply(&name, &value) {
+            let before = format!("{s:?}");
+            if s.apply(&name, &value) && format!("{s:?}") != before {
                 eprintln!("fluid_node: parameter {name} set to {value:?}");
                 (pace_wall, pace_sim) = (Instant::now(), w.time());
             }
