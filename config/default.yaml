@@ -1,7 +1,7 @@
 # The default scene of `cargo run --release` (built into the binary; this file is the same one,
 # for reading and editing): the two-link paddle arm of urdf/two_link_arm.urdf sweeping a 2D tank
 # (x–z plane, z up). Its base hangs above the water; the shoulder swings the arm through it at
-# 0.5 Hz, the elbow bent back. The base link is pose-driven through /fluid_node/base/pose (it
+# 0.5 Hz from rest, the elbow bent back. The base link is pose-driven through /fluid_node/base/pose (it
 # stays where it is while no pose arrives) and the joints through /joint_states (the scripted
 # motion below while none arrive).
 #
@@ -39,6 +39,8 @@ bodies:
     pose: {xyz: [0.5, 0, 0.36]}
     kind: kinematic
     links: {blade: {fluid: false}}
-    joints: {shoulder: 1.5708, elbow: -0.5}
+    # shoulder = 2.1708 + 0.6 sin(πt − π/2): starts hanging down (π/2) at rest, so the water
+    # is not struck impulsively at t = 0.
+    joints: {shoulder: 2.1708, elbow: -0.5}
     joint_motion:
-      shoulder: {amplitude: 0.6, frequency: 0.5}
+      shoulder: {amplitude: 0.6, frequency: 0.5, phase: -1.5708}

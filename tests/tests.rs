@@ -5,5 +5,7 @@
 mod bodies;
 mod fluid_core;
 mod node_args;
+mod node_dds;
+mod node_inputs;
 mod robot;
 mod util;

@@ -247,13 +247,16 @@ fn run_loop<const D: usize>(
             for (ri, rig) in bodies.rigs.iter_mut().enumerate() {
                 let r = rig.drive(&mut bodies.list, t, dt, s.pose_speed_limit);
                 if r.clamped {
-                    let topic = bridge
+                    let pose_topic = bridge
                         .poses
                         .iter()
                         .zip(&inputs.pose_rig)
                         .find(|(_, &i)| i == ri)
-                        .map(|((t, _), _)| t.clone())
-                        .unwrap_or_else(|| bridge.joint_states.0.clone());
+                        .map(|((t, _), _)| t.clone());
+                    let topic = match pose_topic {
+                        Some(t) if r.by_pose => t,
+                        _ => bridge.joint_states.0.clone(),
+                    };
                     if let Some(line) = inputs.log.warn(
                         &format!("clamp {topic}"),
                         &format!(

@@ -165,7 +165,12 @@ pub fn build_bodies<const D: usize>(
         let twice = uses[&paths[i]] > 1;
         let base = iso(&b.pose.xyz, &b.pose.rpy);
         let q0 = b.joints.clone();
-        let poses0 = robot.link_poses(&q0);
+        // Links start where the joint motion puts them at t = 0 (a phase may offset it).
+        let mut q_start = q0.clone();
+        for (j, m) in &b.joint_motion {
+            *q_start.entry(j.clone()).or_insert(0.0) += m.amplitude * m.phase.sin();
+        }
+        let poses0 = robot.link_poses(&q_start);
         let moving = !b.joint_motion.is_empty();
         let (lin, ang) = (vec3(&b.velocity), vec3(&b.angular_velocity));
         let twist = lin != Vector3::zeros() || ang != Vector3::zeros();

@@ -3,12 +3,16 @@
 //! the pose each kinematic link body reaches at the end of the step.
 //!
 //! Commands are targets, not teleports: consecutive targets are joined by linear interpolation
-//! over the spacing of their stamps, and no link is moved faster than a speed limit, so a
-//! dropped message or a pose jump cannot push a body through the fluid in one step (bodies
-//! that jump are, with bodies overlapping fluid, what makes particle fluids explode).
+//! over the spacing of their stamps; the body follows that reference through a critically damped
+//! second-order filter (natural frequency [`FOLLOW_OMEGA`]), so its velocity is continuous when a
+//! command starts, reverses or jumps; and no link origin moves faster than a speed limit. A body
+//! whose velocity jumps in one step needs an impulsive pressure in the fluid next to it: PCISPH
+//! then stops converging and the run blows up (measured on the default scene: a reversal at
+//! 0.5 m/s tripped the guard in two steps). Bodies that jump are, with bodies overlapping fluid
+//! at the start, what makes particle fluids explode.
 
 use super::bodies::{Body, BodyKind, Drive};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -41,13 +45,20 @@ impl<T: Clone> Segment<T> {
     }
 }
 
+/// Natural frequency of the filter that follows commanded targets, rad/s: a step command settles
+/// to 1e-4 of its size in about 1.2 s, and the body's acceleration stays bounded.
+pub const FOLLOW_OMEGA: f64 = 10.0;
+
 /// What a command did to the motion in one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DriveReport {
-    /// The commanded motion was slowed to the speed limit this step.
+    /// The command asked for more than the speed limit; the body moves at the limit.
     pub clamped: bool,
-    /// The speed the command asked for, m/s (fastest link origin).
+    /// The speed the command asked for, m/s: the distance to the target over the time its stamps
+    /// allow (one step for a target that is due now), fastest link origin.
     pub requested_speed: f64,
+    /// Whether the base pose (else the joints) asked for it.
+    pub by_pose: bool,
 }
 
 pub struct Rig {
@@ -67,9 +78,13 @@ pub struct Rig {
     /// Commanded base pose and joints; `None` until the first command arrives.
     base_cmd: Option<Segment<Isometry3<f64>>>,
     joint_cmd: BTreeMap<String, Segment<f64>>,
-    /// Base pose and joints at the end of the last step.
+    /// Base pose and joints at the end of the last step, and their rates (linear and angular
+    /// velocity of the base, world frame; joint rates).
     base: Isometry3<f64>,
     q: JointPositions,
+    base_velocity: Vector3<f64>,
+    base_omega: Vector3<f64>,
+    q_rate: JointPositions,
 }
 
 impl Rig {
@@ -95,6 +110,9 @@ impl Rig {
             joint_cmd: BTreeMap::new(),
             base,
             q,
+            base_velocity: Vector3::zeros(),
+            base_omega: Vector3::zeros(),
+            q_rate: JointPositions::new(),
         }
     }
 
@@ -144,6 +162,9 @@ impl Rig {
         let (base, q) = (self.script)(0.0);
         self.base = base;
         self.q = q;
+        self.base_velocity = Vector3::zeros();
+        self.base_omega = Vector3::zeros();
+        self.q_rate.clear();
     }
 
     /// Sets the drive of this rig's kinematic bodies for the step from `t` to `t + dt`: commanded
@@ -151,65 +172,72 @@ impl Rig {
     /// drive the scene gave them, so a run with no input is the headless run.
     pub fn drive(&mut self, bodies: &mut [Body], t: f64, dt: f64, speed_limit: f64) -> DriveReport {
         let t_end = t + dt;
+        let (script_base, script_q) = (self.script)(t_end);
         if !self.commanded() {
-            let (base, q) = (self.script)(t_end);
-            self.base = base;
-            self.q = q;
+            self.track(script_base, script_q, dt);
             return DriveReport::default();
         }
-        let (script_base, mut q) = (self.script)(t_end);
+        // The reference: interpolated targets for commanded parts, the script for the rest.
+        let mut q = script_q;
+        for (j, s) in &self.joint_cmd {
+            let q0 = self.q.get(j).copied().unwrap_or(s.to);
+            let r = s.from + (s.to - s.from) * s.fraction(t_end);
+            let (rate, next) = follow(q0, self.q_rate.get(j).copied().unwrap_or(0.0), r, dt);
+            self.q_rate.insert(j.clone(), rate);
+            q.insert(j.clone(), next);
+        }
         let base = match &self.base_cmd {
             Some(s) => {
-                let f = s.fraction(t_end);
-                interpolate(&s.from, &s.to, f)
+                let r = interpolate(&s.from, &s.to, s.fraction(t_end));
+                let mut v = self.base_velocity;
+                let mut p = Vector3::zeros();
+                for k in 0..3 {
+                    let (rate, next) =
+                        follow(self.base.translation.vector[k], v[k], r.translation.vector[k], dt);
+                    v[k] = rate;
+                    p[k] = next;
+                }
+                let e = (r.rotation * self.base.rotation.inverse()).scaled_axis();
+                let mut w = self.base_omega;
+                for k in 0..3 {
+                    w[k] = follow(0.0, w[k], e[k], dt).0;
+                }
+                self.base_velocity = v;
+                self.base_omega = w;
+                Isometry3::from_parts(
+                    Translation3::from(p),
+                    UnitQuaternion::from_scaled_axis(w * dt) * self.base.rotation,
+                )
             }
             None => script_base,
         };
-        for (j, s) in &self.joint_cmd {
-            let f = s.fraction(t_end);
-            q.insert(j.clone(), s.from + (s.to - s.from) * f);
-        }
-        // The fastest link origin over the step sets how much of it the limit allows.
-        let before = (self.fk)(&self.q);
-        let after = (self.fk)(&q);
-        let mut fastest: f64 = (base.translation.vector - self.base.translation.vector).norm();
-        for (a, b) in before.iter().zip(&after) {
-            let pa = self.base * a.translation.vector;
-            let pb = base * b.translation.vector;
-            fastest = fastest.max((pb - pa).norm());
-        }
-        let requested_speed = fastest / dt;
-        let mut report = DriveReport {
-            clamped: false,
-            requested_speed,
-        };
-        let (base, q) = if speed_limit > 0.0 && requested_speed > speed_limit * (1.0 + 1e-9) {
-            report.clamped = true;
-            let f = speed_limit / requested_speed;
-            let base_f = interpolate(&self.base, &base, f);
-            let q_f: JointPositions = q
+        let report = self.requested(t, dt, speed_limit);
+        // The speed limit on the fastest link origin.
+        let before = self.link_poses();
+        let after: Vec<Isometry3<f64>> = (self.fk)(&q).iter().map(|p| base * p).collect();
+        let fastest = before
+            .iter()
+            .zip(&after)
+            .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
+            .fold(
+                (base.translation.vector - self.base.translation.vector).norm(),
+                f64::max,
+            );
+        let (base, q) = if speed_limit > 0.0 && fastest > speed_limit * dt * (1.0 + 1e-9) {
+            let f = speed_limit * dt / fastest;
+            self.base_velocity *= f;
+            self.base_omega *= f;
+            for r in self.q_rate.values_mut() {
+                *r *= f;
+            }
+            let q_f = q
                 .iter()
                 .map(|(k, v)| {
                     let v0 = self.q.get(k).copied().unwrap_or(*v);
                     (k.clone(), v0 + (v - v0) * f)
                 })
                 .collect();
-            // Commands continue from where the body is, so a clamped move resumes next step.
-            if let Some(s) = &mut self.base_cmd {
-                if s.fraction(t_end) >= 1.0 {
-                    s.from = base_f;
-                    s.start = t_end;
-                    s.span = 0.0;
-                }
-            }
-            for (j, s) in &mut self.joint_cmd {
-                if s.fraction(t_end) >= 1.0 {
-                    s.from = q_f.get(j).copied().unwrap_or(s.from);
-                    s.start = t_end;
-                    s.span = 0.0;
-                }
-            }
-            (base_f, q_f)
+            (interpolate(&self.base, &base, f), q_f)
         } else {
             (base, q)
         };
@@ -222,9 +250,76 @@ impl Rig {
                 }
             }
         }
+        // Parts that follow the script keep their rates current for a later switch.
+        if self.base_cmd.is_none() {
+            self.base_velocity = (base.translation.vector - self.base.translation.vector) / dt;
+            self.base_omega = (base.rotation * self.base.rotation.inverse()).scaled_axis() / dt;
+        }
+        for (j, v) in &q {
+            if !self.joint_cmd.contains_key(j) {
+                let v0 = self.q.get(j).copied().unwrap_or(*v);
+                self.q_rate.insert(j.clone(), (v - v0) / dt);
+            }
+        }
         self.base = base;
         self.q = q;
         report
+    }
+
+    /// Follows the script: pose and rates, so a command can take over without a jump.
+    fn track(&mut self, base: Isometry3<f64>, q: JointPositions, dt: f64) {
+        self.base_velocity = (base.translation.vector - self.base.translation.vector) / dt;
+        self.base_omega = (base.rotation * self.base.rotation.inverse()).scaled_axis() / dt;
+        for (j, v) in &q {
+            let v0 = self.q.get(j).copied().unwrap_or(*v);
+            self.q_rate.insert(j.clone(), (v - v0) / dt);
+        }
+        self.base = base;
+        self.q = q;
+    }
+
+    /// The speed the commands ask for: each target's distance over the time left to reach it.
+    fn requested(&self, t: f64, dt: f64, speed_limit: f64) -> DriveReport {
+        let left = |start: f64, span: f64| (start + span - t).max(dt);
+        let mut out = DriveReport::default();
+        let now = self.link_poses();
+        if let Some(s) = &self.base_cmd {
+            let q = &self.q;
+            let target: Vec<Isometry3<f64>> = (self.fk)(q).iter().map(|p| s.to * p).collect();
+            let d = now
+                .iter()
+                .zip(&target)
+                .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
+                .fold((s.to.translation.vector - self.base.translation.vector).norm(), f64::max);
+            out.requested_speed = d / left(s.start, s.span);
+            out.by_pose = true;
+        }
+        if !self.joint_cmd.is_empty() {
+            let mut q = self.q.clone();
+            let mut time_left = f64::INFINITY;
+            for (j, s) in &self.joint_cmd {
+                q.insert(j.clone(), s.to);
+                time_left = time_left.min(left(s.start, s.span));
+            }
+            let target: Vec<Isometry3<f64>> = (self.fk)(&q).iter().map(|p| self.base * p).collect();
+            let d = now
+                .iter()
+                .zip(&target)
+                .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
+                .fold(0.0, f64::max);
+            let v = d / time_left;
+            if v > out.requested_speed {
+                out.requested_speed = v;
+                out.by_pose = false;
+            }
+        }
+        // Only a move that is still far from done counts as a jump (a target being tracked in
+        // its last millimetres always "asks" for more than the filter gives).
+        out.clamped = speed_limit > 0.0 && out.requested_speed > speed_limit && {
+            let d = out.requested_speed * dt;
+            d > 1e-3
+        };
+        out
     }
 
     /// World pose of every rig link at the end of the last step.
@@ -241,6 +336,15 @@ pub fn interpolate(a: &Isometry3<f64>, b: &Isometry3<f64>, f: f64) -> Isometry3<
         .try_slerp(&b.rotation, f, 1e-12)
         .unwrap_or(b.rotation);
     Isometry3::from_parts(Translation3::from(t), r)
+}
+
+/// One step of the critically damped follower of reference `r` from `x` with rate `v`
+/// (semi-implicit Euler): returns the new rate and position.
+fn follow(x: f64, v: f64, r: f64, dt: f64) -> (f64, f64) {
+    let w = FOLLOW_OMEGA;
+    let a = w * w * (r - x) - 2.0 * w * v;
+    let v = v + a * dt;
+    (v, x + v * dt)
 }
 
 #[cfg(test)]
@@ -282,34 +386,43 @@ mod tests {
     fn a_jump_is_clamped_to_the_speed_limit() {
         let mut rig = still_rig();
         let mut bodies = body();
-        let target = Isometry3::translation(1.0, 0.0, 0.0);
-        rig.command_base(target, 0.0, 0.0);
+        rig.command_base(Isometry3::translation(1.0, 0.0, 0.0), 0.0, 0.0);
         let dt = 0.01;
         let r = rig.drive(&mut bodies, 0.0, dt, 2.0);
-        assert!(r.clamped);
+        assert!(r.clamped && r.by_pose);
         assert!((r.requested_speed - 100.0).abs() < 1e-9);
-        assert!((x_of(&bodies[0]) - 0.02).abs() < 1e-12);
-        // It keeps going at the limit and arrives after 0.5 s.
-        let mut t = dt;
-        for _ in 0..60 {
+        let (mut t, mut x, mut peak) = (dt, x_of(&bodies[0]), 0.0f64);
+        for _ in 0..300 {
             rig.drive(&mut bodies, t, dt, 2.0);
+            let x1 = x_of(&bodies[0]);
+            peak = peak.max((x1 - x) / dt);
+            x = x1;
             t += dt;
         }
-        assert!((x_of(&bodies[0]) - 1.0).abs() < 1e-12);
+        assert!(peak <= 2.0 + 1e-9, "peak speed {peak}");
+        assert!(peak > 1.9, "the limit is reached: {peak}");
+        assert!((x - 1.0).abs() < 1e-4, "arrives: {x}");
     }
 
     #[test]
-    fn targets_are_interpolated_over_the_stamp_spacing() {
+    fn targets_are_followed_without_velocity_jumps() {
         let mut rig = still_rig();
         let mut bodies = body();
         rig.command_base(Isometry3::translation(0.1, 0.0, 0.0), 0.0, 0.2);
-        let r = rig.drive(&mut bodies, 0.0, 0.1, 2.0);
-        assert!(!r.clamped);
-        assert!((x_of(&bodies[0]) - 0.05).abs() < 1e-12);
-        rig.drive(&mut bodies, 0.1, 0.1, 2.0);
-        assert!((x_of(&bodies[0]) - 0.1).abs() < 1e-12);
-        rig.drive(&mut bodies, 0.2, 0.1, 2.0);
-        assert!((x_of(&bodies[0]) - 0.1).abs() < 1e-12);
+        let dt = 0.002;
+        let (mut t, mut x, mut v, mut worst_dv) = (0.0, 0.0, 0.0, 0.0f64);
+        while t < 2.0 {
+            let r = rig.drive(&mut bodies, t, dt, 2.0);
+            assert!(!r.clamped);
+            let x1 = x_of(&bodies[0]);
+            let v1 = (x1 - x) / dt;
+            worst_dv = worst_dv.max((v1 - v).abs());
+            (x, v) = (x1, v1);
+            t += dt;
+        }
+        // Acceleration bounded by ω²·(step of the reference) ≈ 100 · 0.1·dt/0.2 per step.
+        assert!(worst_dv / dt < 10.0, "acceleration {} m/s²", worst_dv / dt);
+        assert!((x - 0.1).abs() < 1e-5, "settles on the target: {x}");
     }
 
     #[test]
