@@ -76,7 +76,8 @@ fn run() -> anyhow::Result<()> {
     // SIGINT and SIGTERM end the run between steps: outputs are finished, exit code 0.
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, Arc::clone(&stop)).context("installing signal handlers")?;
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .context("installing signal handlers")?;
     }
     let discovery = Discovery::from_env(|k| std::env::var(k).ok())?;
     let summary = with_world!(&mut world, w => {

@@ -112,10 +112,18 @@ fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
             "no warning '{needle}' in the node's log:\n{int_log}"
         );
     }
-    assert_eq!(value(&stdout, "sigint_exit"), 0, "exit code after SIGINT:\n{int_log}");
+    assert_eq!(
+        value(&stdout, "sigint_exit"),
+        0,
+        "exit code after SIGINT:\n{int_log}"
+    );
     assert!(value(&stdout, "sigint_ms") < 2000, "SIGINT took too long");
     assert!(int_log.contains("stopped by signal"));
-    assert_eq!(value(&stdout, "sigterm_exit"), 0, "exit code after SIGTERM:\n{term_log}");
+    assert_eq!(
+        value(&stdout, "sigterm_exit"),
+        0,
+        "exit code after SIGTERM:\n{term_log}"
+    );
     assert!(value(&stdout, "sigterm_ms") < 2000, "SIGTERM took too long");
     assert!(term_log.contains("stopped by signal"), "{term_log}");
 }

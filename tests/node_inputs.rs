@@ -6,10 +6,7 @@ use fluid_node::sim::world::World;
 
 fn default_world() -> World<2> {
     let dir = env!("CARGO_MANIFEST_DIR");
-    let over = vec![(
-        "packages.fluid_node".to_string(),
-        format!("'{dir}/urdf'"),
-    )];
+    let over = vec![("packages.fluid_node".to_string(), format!("'{dir}/urdf'"))];
     let scene = Scene::from_yaml(embedded::DEFAULT_SCENE, "config/default.yaml", &over).unwrap();
     build_dim::<2>(&scene, "config/default.yaml").unwrap()
 }
@@ -61,7 +58,10 @@ fn commanded_joints_and_base_move_the_arm_at_the_speed_limit() {
     // The follower settles to 1e-4 of a step in about 1.2 s (sim::rig::FOLLOW_OMEGA).
     assert!((q["shoulder"] - 1.2).abs() < 1e-4 && (q["elbow"] + 0.3).abs() < 1e-4);
     assert!((rig.base().translation.vector - target.translation.vector).norm() < 1e-4);
-    assert!(peak_link <= limit * (1.0 + 1e-6), "link origins at most at the limit: {peak_link}");
+    assert!(
+        peak_link <= limit * (1.0 + 1e-6),
+        "link origins at most at the limit: {peak_link}"
+    );
     // Fluid pushed by a link at 0.5 m/s: a few times that at most, far from the 34 m/s guard.
     assert!(peak_fluid < 3.0, "peak fluid speed {peak_fluid} m/s");
 }

@@ -152,12 +152,17 @@ impl Bridge {
                 if name == "use_sim_time" {
                     return match value {
                         ParameterValue::Boolean(false) => Ok(()),
-                        _ => Err("fluid_node publishes /clock itself: use_sim_time must stay false".into()),
+                        _ => Err(
+                            "fluid_node publishes /clock itself: use_sim_time must stay false"
+                                .into(),
+                        ),
                     };
                 }
                 let running = started_in.load(std::sync::atomic::Ordering::Relaxed);
                 if running && !runtime.iter().any(|r| r == name) {
-                    return Err(format!("parameter '{name}' is read-only while running; set it at launch"));
+                    return Err(format!(
+                        "parameter '{name}' is read-only while running; set it at launch"
+                    ));
                 }
                 Ok(())
             }))
@@ -209,34 +214,94 @@ impl Bridge {
         } else {
             best_effort(o.points_depth)
         };
-        let clock = publisher(&mut node, &resolve("/clock"), "rosgraph_msgs", "Clock", reliable(10))?;
-        let points = publisher(&mut node, &resolve("~/points"), "sensor_msgs", "PointCloud2", points_qos.clone())?;
-        let solid_points = publisher(&mut node, &resolve("~/solid_points"), "sensor_msgs", "PointCloud2", points_qos)?;
-        let tf = publisher(&mut node, &resolve("/tf"), "tf2_msgs", "TFMessage", reliable(100))?;
-        let tf_static = publisher(&mut node, &resolve("/tf_static"), "tf2_msgs", "TFMessage", latched())?;
-        let robot_description = publisher(&mut node, &resolve("/robot_description"), "std_msgs", "String", latched())?;
+        let clock = publisher(
+            &mut node,
+            &resolve("/clock"),
+            "rosgraph_msgs",
+            "Clock",
+            reliable(10),
+        )?;
+        let points = publisher(
+            &mut node,
+            &resolve("~/points"),
+            "sensor_msgs",
+            "PointCloud2",
+            points_qos.clone(),
+        )?;
+        let solid_points = publisher(
+            &mut node,
+            &resolve("~/solid_points"),
+            "sensor_msgs",
+            "PointCloud2",
+            points_qos,
+        )?;
+        let tf = publisher(
+            &mut node,
+            &resolve("/tf"),
+            "tf2_msgs",
+            "TFMessage",
+            reliable(100),
+        )?;
+        let tf_static = publisher(
+            &mut node,
+            &resolve("/tf_static"),
+            "tf2_msgs",
+            "TFMessage",
+            latched(),
+        )?;
+        let robot_description = publisher(
+            &mut node,
+            &resolve("/robot_description"),
+            "std_msgs",
+            "String",
+            latched(),
+        )?;
         let mut wrenches = Vec::new();
         for l in &o.wrench_links {
             let topic = resolve(&format!("~/{l}/wrench"));
-            let p = publisher(&mut node, &topic, "geometry_msgs", "WrenchStamped", reliable(10))?;
+            let p = publisher(
+                &mut node,
+                &topic,
+                "geometry_msgs",
+                "WrenchStamped",
+                reliable(10),
+            )?;
             wrenches.push((topic, p));
         }
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
         let joint_states = (
             js_topic.clone(),
-            subscription(&mut node, &js_topic, "sensor_msgs", "JointState", best_effort(50))?,
+            subscription(
+                &mut node,
+                &js_topic,
+                "sensor_msgs",
+                "JointState",
+                best_effort(50),
+            )?,
         );
         let mut poses = Vec::new();
         for l in &o.pose_links {
             let topic = resolve(&format!("~/{l}/pose"));
-            let s = subscription(&mut node, &topic, "geometry_msgs", "PoseStamped", best_effort(50))?;
+            let s = subscription(
+                &mut node,
+                &topic,
+                "geometry_msgs",
+                "PoseStamped",
+                best_effort(50),
+            )?;
             poses.push((topic, s));
         }
         let mut wrench_cmds = Vec::new();
         for l in &o.wrench_cmd_links {
             let topic = resolve(&format!("~/{l}/wrench_cmd"));
-            let s = subscription(&mut node, &topic, "geometry_msgs", "WrenchStamped", best_effort(50))?;
+            let s = subscription(
+                &mut node,
+                &topic,
+                "geometry_msgs",
+                "WrenchStamped",
+                best_effort(50),
+            )?;
             wrench_cmds.push((topic, s));
         }
         let srv_qos = reliable(10);
@@ -314,10 +379,24 @@ mod tests {
             }
         };
         let d = Discovery::from_env(env(&[])).unwrap();
-        assert_eq!(d, Discovery { domain_id: 0, localhost_only: false });
-        let d = Discovery::from_env(env(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")])).unwrap();
-        assert_eq!(d, Discovery { domain_id: 42, localhost_only: true });
-        let d = Discovery::from_env(env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")])).unwrap();
+        assert_eq!(
+            d,
+            Discovery {
+                domain_id: 0,
+                localhost_only: false
+            }
+        );
+        let d = Discovery::from_env(env(&[("ROS_DOMAIN_ID", "42"), ("ROS_LOCALHOST_ONLY", "1")]))
+            .unwrap();
+        assert_eq!(
+            d,
+            Discovery {
+                domain_id: 42,
+                localhost_only: true
+            }
+        );
+        let d =
+            Discovery::from_env(env(&[("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")])).unwrap();
         assert!(d.localhost_only);
         assert!(Discovery::from_env(env(&[("ROS_DOMAIN_ID", "x")])).is_err());
         assert!(Discovery::from_env(env(&[("ROS_DOMAIN_ID", "300")])).is_err());

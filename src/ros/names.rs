@@ -106,7 +106,10 @@ mod tests {
         assert_eq!(n.resolve("/fluid_node/points", &rules), "/fluid/points");
         assert_eq!(n.resolve("/tf", &rules), "/tf");
         assert_eq!(n.resolve("/joint_states", &rules), "/arm/joint_states");
-        assert_eq!(split("/fluid_node/base/pose"), ("/fluid_node/base".into(), "pose".into()));
+        assert_eq!(
+            split("/fluid_node/base/pose"),
+            ("/fluid_node/base".into(), "pose".into())
+        );
         assert_eq!(split("/tf"), ("/".into(), "tf".into()));
     }
 }

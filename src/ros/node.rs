@@ -182,8 +182,11 @@ fn run_loop<const D: usize>(
         ..Default::default()
     };
     publish_latched(w, s, bridge);
-    let (mut cloud_tick, mut tf_tick, mut wrench_tick) =
-        (Ticker { next: 0.0 }, Ticker { next: 0.0 }, Ticker { next: 0.0 });
+    let (mut cloud_tick, mut tf_tick, mut wrench_tick) = (
+        Ticker { next: 0.0 },
+        Ticker { next: 0.0 },
+        Ticker { next: 0.0 },
+    );
     let mut fluid_cloud = PointCloud2::default();
     let mut solid_cloud = PointCloud2::default();
     let start = Instant::now();
@@ -192,7 +195,16 @@ fn run_loop<const D: usize>(
     let mut last_progress = Instant::now();
     let mut paused = false;
     // Output at t = 0 so subscribers see the initial state.
-    publish_step(w, s, bridge, &mut fluid_cloud, &mut solid_cloud, true, true, true);
+    publish_step(
+        w,
+        s,
+        bridge,
+        &mut fluid_cloud,
+        &mut solid_cloud,
+        true,
+        true,
+        true,
+    );
     loop {
         if stop.load(Ordering::Relaxed) {
             summary.stopped_by_signal = true;
@@ -205,8 +217,11 @@ fn run_loop<const D: usize>(
         while let Ok(Some((id, _))) = bridge.reset.receive_request() {
             *w = build_dim::<D>(scene, file).map_err(|e| anyhow!("~/reset: {e}"))?;
             inputs = index_inputs(w, bridge);
-            (cloud_tick, tf_tick, wrench_tick) =
-                (Ticker { next: 0.0 }, Ticker { next: 0.0 }, Ticker { next: 0.0 });
+            (cloud_tick, tf_tick, wrench_tick) = (
+                Ticker { next: 0.0 },
+                Ticker { next: 0.0 },
+                Ticker { next: 0.0 },
+            );
             (pace_wall, pace_sim) = (Instant::now(), 0.0);
             eprintln!("fluid_node: reset to t = 0");
             let _ = bridge.reset.send_response(
@@ -279,7 +294,16 @@ fn run_loop<const D: usize>(
         let cloud = cloud_tick.due(t, s.cloud_rate);
         let tf = s.publish_tf && tf_tick.due(t, s.tf_rate);
         let wrench = wrench_tick.due(t, s.wrench_rate);
-        publish_step(w, s, bridge, &mut fluid_cloud, &mut solid_cloud, cloud, tf, wrench);
+        publish_step(
+            w,
+            s,
+            bridge,
+            &mut fluid_cloud,
+            &mut solid_cloud,
+            cloud,
+            tf,
+            wrench,
+        );
         summary.publish_time += p0.elapsed().as_secs_f64();
         if s.progress && last_progress.elapsed() >= Duration::from_secs(1) {
             eprintln!(
@@ -502,7 +526,12 @@ fn publish_latched<const D: usize>(w: &World<D>, s: &RunSettings, bridge: &Bridg
         .bodies
         .rigs
         .iter()
-        .flat_map(|r| r.links.iter().filter(|l| l.1.is_some()).map(|l| l.0.as_str()))
+        .flat_map(|r| {
+            r.links
+                .iter()
+                .filter(|l| l.1.is_some())
+                .map(|l| l.0.as_str())
+        })
         .collect();
     let lo = from_sim::<D>(&w.domain.lo);
     let mut transforms = vec![TransformStamped {

@@ -375,7 +375,11 @@ pub fn build_bodies<const D: usize>(
         out.bodies.rigs.push(Rig::new(
             b.name.clone(),
             link_name(&robot.links[robot.root].name),
-            robot.movable_joints().iter().map(|j| j.name.clone()).collect(),
+            robot
+                .movable_joints()
+                .iter()
+                .map(|j| j.name.clone())
+                .collect(),
             rig_links,
             fk,
             script,

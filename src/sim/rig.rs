@@ -192,8 +192,12 @@ impl Rig {
                 let mut v = self.base_velocity;
                 let mut p = Vector3::zeros();
                 for k in 0..3 {
-                    let (rate, next) =
-                        follow(self.base.translation.vector[k], v[k], r.translation.vector[k], dt);
+                    let (rate, next) = follow(
+                        self.base.translation.vector[k],
+                        v[k],
+                        r.translation.vector[k],
+                        dt,
+                    );
                     v[k] = rate;
                     p[k] = next;
                 }
@@ -290,7 +294,10 @@ impl Rig {
                 .iter()
                 .zip(&target)
                 .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
-                .fold((s.to.translation.vector - self.base.translation.vector).norm(), f64::max);
+                .fold(
+                    (s.to.translation.vector - self.base.translation.vector).norm(),
+                    f64::max,
+                );
             out.requested_speed = d / left(s.start, s.span);
             out.by_pose = true;
         }
