@@ -146,6 +146,12 @@ class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
 
 @final
 @dataclass
+class String(IdlStruct, typename="std_msgs::msg::dds_::String_"):
+    data: str
+
+
+@final
+@dataclass
 class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
     header: Header
     name: sequence[str]
@@ -156,6 +162,8 @@ class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
 
 XCDR1 = Policy.DataRepresentation(use_cdrv0_representation=True)
 RELIABLE = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(10), XCDR1)
+LATCHED = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.Durability.TransientLocal,
+              Policy.History.KeepLast(1), XCDR1)
 BEST_EFFORT = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(10), XCDR1)
 
 failures = []
@@ -181,10 +189,13 @@ def main():
     wrench = DataReader(dp, topic(NODE + "/upper_arm/wrench", WrenchStamped), qos=RELIABLE)
     tf = DataReader(dp, topic("/tf", TFMessage), qos=RELIABLE)
     clock = DataReader(dp, topic("/clock", Clock), qos=BEST_EFFORT)
+    solid = DataReader(dp, topic(NODE + "/solid_points", PointCloud2), qos=BEST_EFFORT)
+    tf_static = DataReader(dp, topic("/tf_static", TFMessage), qos=LATCHED)
+    description = DataReader(dp, topic("/robot_description", String), qos=LATCHED)
     js_pub = DataWriter(dp, topic("/joint_states", JointState), qos=RELIABLE)
     pose_pub = DataWriter(dp, topic(NODE + "/base/pose", PoseStamped), qos=RELIABLE)
 
-    state = {"clouds": [], "wrenches": [], "tf": {}, "clock": []}
+    state = {"clouds": [], "wrenches": [], "tf": {}, "clock": [], "solid": None, "static": None, "urdf": None}
 
     def pump(seconds, sim=True):
         """Receives for `seconds` of simulated time (/clock), or of wall time when sim is False;
@@ -202,6 +213,12 @@ def main():
             for m in tf.take(N=100):
                 for t in m.transforms:
                     state["tf"][t.child_frame_id] = t
+            for m in solid.take(N=5):
+                state["solid"] = m
+            for m in tf_static.take(N=5):
+                state["static"] = m
+            for m in description.take(N=5):
+                state["urdf"] = m.data
             for m in clock.take(N=100):
                 state["clock"].append(stamp_s(m.clock))
                 state["clock"] = state["clock"][-50:]
@@ -211,12 +228,16 @@ def main():
     deadline = time.time() + 30
     while time.time() < deadline and not (
         state["clouds"] and state["wrenches"] and "upper_arm" in state["tf"] and len(state["clock"]) > 5
+        and state["solid"] is not None and state["static"] is not None and state["urdf"] is not None
     ):
         pump(0.2, sim=False)
     check(bool(state["clouds"]), "received ~/points")
     check(bool(state["wrenches"]), "received ~/upper_arm/wrench")
     check("upper_arm" in state["tf"], "received /tf with child upper_arm")
     check(len(state["clock"]) > 5, "received /clock")
+    check(state["solid"] is not None, "received ~/solid_points")
+    check(state["static"] is not None, "received /tf_static (transient local)")
+    check(state["urdf"] is not None and "<robot" in state["urdf"], "received /robot_description (transient local)")
     if failures:
         return
     c = state["clouds"][-1]
@@ -234,6 +255,11 @@ def main():
     check(all(-0.05 < p[0] < 1.05 and -0.05 < p[2] < 0.65 for p in pts), "points inside the tank")
     dens = [p[5] for p in pts]
     check(800 < sum(dens) / len(dens) < 1100, f"mean density {sum(dens) / len(dens):.1f}")
+    sp = list(struct.iter_unpack("<7fI", bytes(state["solid"].data)))
+    check(len(sp) > 100 and all(p[7] == 3 for p in sp), f"{len(sp)} solid points, kind 3")
+    st = [t.child_frame_id for t in state["static"].transforms]
+    check("tank" in st and all(t.header.frame_id == "world" for t in state["static"].transforms),
+          f"/tf_static in one message: {st}")
     w = state["wrenches"][-1]
     check(w.header.frame_id == "upper_arm", f"wrench frame_id '{w.header.frame_id}'")
     vals = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z]
