@@ -70,7 +70,11 @@ fn run() -> anyhow::Result<()> {
         cloud_decimation: args.cloud_decimation,
         pose_speed_limit: args.pose_speed_limit,
         publish_tf: args.publish_tf,
-        progress: true,
+        // `--log-level warn` (or higher) keeps the once-a-second progress lines quiet.
+        progress: args
+            .ros
+            .log_level
+            .is_none_or(|l| l <= fluid_node::ros::LogLevel::Info),
     };
     let mut world = build(&scene, &file)?;
     // SIGINT and SIGTERM end the run between steps: outputs are finished, exit code 0.

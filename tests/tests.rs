@@ -7,5 +7,6 @@ mod fluid_core;
 mod node_args;
 mod node_dds;
 mod node_inputs;
+mod node_services;
 mod robot;
 mod util;

@@ -234,6 +234,14 @@ fn run_loop<const D: usize>(
         }
         while let Ok(Some((id, req))) = bridge.pause.receive_request() {
             paused = req.data;
+            eprintln!(
+                "fluid_node: {}",
+                if paused {
+                    "paused (~/pause)"
+                } else {
+                    "resumed (~/pause)"
+                }
+            );
             (pace_wall, pace_sim) = (Instant::now(), w.time());
             let _ = bridge.pause.send_response(
                 id,
@@ -250,6 +258,10 @@ fn run_loop<const D: usize>(
                 (pace_wall, pace_sim) = (Instant::now(), w.time());
             }
         }
+        // ros2-client takes any Boolean for its built-in use_sim_time without asking the
+        // validator. Setting it at runtime changes nothing here: the loop never reads the node's
+        // clock, it publishes /clock from the simulation. (Reading the parameter from this loop
+        // each step stalled it behind the spinner's parameter service; measured.)
         if paused {
             std::thread::sleep(Duration::from_millis(10));
             continue;
