@@ -6,6 +6,7 @@ use super::config::{Scene, SceneError};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
 use crate::sim::pressure::pcisph::PcisphParams;
+use crate::sim::turbulence::TurbulenceParams;
 use crate::sim::world::{World, WorldError, WorldParams};
 use crate::sim::{Real, Vect};
 
@@ -134,6 +135,25 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         settle_time: scene.settle.time,
         settle_damping: scene.settle.damping as Real,
         wall_forces: scene.tank.forces,
+        turbulence: scene
+            .turbulence
+            .as_ref()
+            .filter(|t| t.enabled)
+            .map(|t| TurbulenceParams {
+                gamma: t.gamma.unwrap_or(-1.0 / h as f64) as Real,
+                vp_threshold: t.vp_threshold as Real,
+                bs_cutoff: t.bs_cutoff.map_or(h, |c| (c as Real).min(h)),
+                diffusion_nu: t
+                    .diffusion_nu
+                    .unwrap_or(scene.fluid.viscosity / scene.fluid.rest_density)
+                    as Real,
+                beta: t.beta as Real,
+                production: t.production,
+                biot_savart: t.biot_savart,
+                stretching: t.stretching,
+                diffusion: t.diffusion,
+                dissipation: t.dissipation,
+            }),
     };
     let built = build_bodies::<D>(scene, file, &domain)?;
     let removed = clear_fluid(&mut fluid, &built, r0 as f64);

@@ -32,9 +32,54 @@ pub struct Scene {
     /// directory). `fluid_node` defaults to this project's `urdf/`.
     #[serde(default)]
     pub packages: std::collections::BTreeMap<String, String>,
-    /// Solid-induced turbulence (a later release).
+    /// Solid-induced turbulence (the paper's Sec. IV); absent: none, at no cost.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub turbulence: Option<serde_yaml::Value>,
+    pub turbulence: Option<TurbulenceSection>,
+}
+
+/// Solid-induced turbulence: vorticity production at separating boundary layers (eq. 10),
+/// Biot–Savart fluctuating velocity (eq. 13), stretching and PSE diffusion (eq. 14-15),
+/// artificial dissipation (Sec. IV-D). Every stage can be switched off for ablations.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurbulenceSection {
+    /// Turbulence on or off (off: as if the section were absent; `--turbulence on|off`).
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// γ of eq. 10, 1/m; default −1/h, the physical sense of the boundary-layer vorticity
+    /// n × u_tan. +1/h reproduces the paper's eq. 10 as printed (the opposite sense).
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// |ω| above which a particle with no solid neighbour is a vortex particle, 1/s; ≥ 0.
+    #[serde(default = "default_vp_threshold")]
+    pub vp_threshold: f64,
+    /// Cut-off radius of the Biot–Savart sum (eq. 13), m, in (0, h]; default h (the paper).
+    #[serde(default)]
+    pub bs_cutoff: Option<f64>,
+    /// Kinematic viscosity of the PSE diffusion (eq. 15), m²/s, ≥ 0; default μ/ρ0.
+    #[serde(default)]
+    pub diffusion_nu: Option<f64>,
+    /// β of the artificial dissipation, 1/s², ≥ 0; default 0.04 (the paper's Table I).
+    #[serde(default = "default_beta")]
+    pub beta: f64,
+    /// Stage switches (all on by default).
+    #[serde(default = "yes")]
+    pub production: bool,
+    #[serde(default = "yes")]
+    pub biot_savart: bool,
+    #[serde(default = "yes")]
+    pub stretching: bool,
+    #[serde(default = "yes")]
+    pub diffusion: bool,
+    #[serde(default = "yes")]
+    pub dissipation: bool,
+}
+
+fn default_vp_threshold() -> f64 {
+    1e-3
+}
+fn default_beta() -> f64 {
+    0.04
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -523,11 +568,9 @@ impl Scene {
             b.validate()
                 .map_err(|(f, m)| (format!("bodies[{i}].{f}"), m))?;
         }
-        if self.turbulence.as_ref().is_some_and(|b| !b.is_null()) {
-            return e(
-                "turbulence",
-                "turbulence is not supported by this version of fluid_node yet",
-            );
+        if let Some(t) = &self.turbulence {
+            t.validate(self.support())
+                .map_err(|(f, m)| (format!("turbulence.{f}"), m))?;
         }
         Ok(())
     }
@@ -538,6 +581,37 @@ impl Scene {
         } else {
             "must be [x, y, z]"
         }
+    }
+}
+
+impl TurbulenceSection {
+    fn validate(&self, h: f64) -> Result<(), (String, String)> {
+        let e = |f: &str, m: String| Err((f.to_string(), m));
+        if let Some(g) = self.gamma {
+            if !g.is_finite() {
+                return e("gamma", format!("must be finite (1/m), got {g}"));
+            }
+        }
+        if !(self.vp_threshold.is_finite() && self.vp_threshold >= 0.0) {
+            return e("vp_threshold", "must be ≥ 0 (1/s)".into());
+        }
+        if let Some(c) = self.bs_cutoff {
+            if !(c.is_finite() && c > 0.0 && c <= h * (1.0 + 1e-9)) {
+                return e(
+                    "bs_cutoff",
+                    format!("must lie in (0, h] = (0, {h}] m (the neighbour search reaches h)"),
+                );
+            }
+        }
+        if let Some(nu) = self.diffusion_nu {
+            if !(nu.is_finite() && nu >= 0.0) {
+                return e("diffusion_nu", "must be ≥ 0 (m²/s)".into());
+            }
+        }
+        if !(self.beta.is_finite() && self.beta >= 0.0) {
+            return e("beta", "must be ≥ 0 (1/s²)".into());
+        }
+        Ok(())
     }
 }
 
@@ -690,6 +764,21 @@ mod tests {
         assert_eq!(e.field, "(syntax)");
         let e = error_of(&MIN.replace("dim: 2", "dim: 4"));
         assert_eq!(e.field, "dim");
+    }
+
+    #[test]
+    fn turbulence_section_takes_defaults_and_names_bad_fields() {
+        let s = Scene::from_yaml(&format!("{MIN}turbulence: {{}}\n"), "scene.yaml", &[]).unwrap();
+        let t = s.turbulence.unwrap();
+        assert!(t.enabled && t.production && t.biot_savart && t.diffusion && t.dissipation);
+        assert_eq!(t.beta, 0.04);
+        assert!(t.gamma.is_none() && t.bs_cutoff.is_none() && t.diffusion_nu.is_none());
+        let e = error_of(&format!("{MIN}turbulence: {{beta: -1}}\n"));
+        assert_eq!(e.field, "turbulence.beta");
+        let e = error_of(&format!("{MIN}turbulence: {{bs_cutoff: 0.05}}\n"));
+        assert_eq!(e.field, "turbulence.bs_cutoff");
+        let e = error_of(&format!("{MIN}turbulence: {{gama: 1}}\n"));
+        assert!(e.message.contains("gama"), "{e}");
     }
 
     #[test]

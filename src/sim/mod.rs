@@ -14,6 +14,7 @@ pub mod reduce;
 pub mod sampling;
 pub mod shape_matching;
 pub mod timestep;
+pub mod turbulence;
 pub mod viscosity;
 pub mod world;
 

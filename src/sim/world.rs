@@ -11,6 +11,7 @@ use super::neighbours::{NeighbourLists, PairValues};
 use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
 use super::pressure::{wcsph, Method};
 use super::timestep::{cfl_dt, GuardError};
+use super::turbulence::{StepContext, Turbulence, TurbulenceParams};
 use super::viscosity::{coupling_terms, non_pressure_accelerations};
 use super::{reduce, Real, Vect};
 use rayon::prelude::*;
@@ -47,6 +48,8 @@ pub struct WorldParams<const D: usize> {
     pub settle_damping: Real,
     /// Compute the force on every boundary particle each step (for walls' and bodies' wrenches).
     pub wall_forces: bool,
+    /// Solid-induced turbulence; None: the scene has none, and no pass or buffer exists for it.
+    pub turbulence: Option<TurbulenceParams>,
 }
 
 /// What one step did.
@@ -71,6 +74,11 @@ pub struct StepStats {
     pub pressure_ms: f64,
     pub coupling_ms: f64,
     pub integrate_ms: f64,
+    /// Turbulence stages (zero without turbulence), ms.
+    pub production_ms: f64,
+    pub biot_savart_ms: f64,
+    pub evolution_ms: f64,
+    pub dissipation_ms: f64,
 }
 
 /// Why a world cannot be built.
@@ -114,6 +122,8 @@ pub struct World<const D: usize> {
     /// What the set-up warns about (thin parts, open meshes), for the user to see.
     pub warnings: Vec<String>,
     pub last: StepStats,
+    /// Solid-induced turbulence state, when the scene has it.
+    turbulence: Option<Turbulence<D>>,
 }
 
 /// Steps between Morton reorderings of the fluid arrays.
@@ -156,7 +166,12 @@ impl<const D: usize> World<D> {
         let mut wall_grid = Grid::new(&domain, h, margin)?;
         wall_grid.rebuild(&walls.x);
         let fluid = Fluid::new(inside, mass, params.rest_density);
+        let turbulence = params
+            .turbulence
+            .clone()
+            .map(|p| Turbulence::new(p, fluid.len(), h));
         Ok(Self {
+            turbulence,
             pcisph: Pcisph::new(&kernel, params.spacing),
             params,
             kernel,
@@ -181,6 +196,16 @@ impl<const D: usize> World<D> {
             warnings: Vec::new(),
             last: StepStats::default(),
         })
+    }
+
+    /// The turbulence state (per fluid particle |ω|, lifetime, kind, u^v), if the scene has it.
+    pub fn turbulence(&self) -> Option<&Turbulence<D>> {
+        self.turbulence.as_ref()
+    }
+
+    /// Mutable turbulence state: switches and per-particle values, for set-ups and tests.
+    pub fn turbulence_mut(&mut self) -> Option<&mut Turbulence<D>> {
+        self.turbulence.as_mut()
     }
 
     /// Simulated time, s.
@@ -306,6 +331,9 @@ impl<const D: usize> World<D> {
         if self.steps.is_multiple_of(REORDER_EVERY) {
             let perm = self.fluid_grid.morton_permutation(&self.fluid.x);
             self.fluid.permute(&perm);
+            if let Some(t) = &mut self.turbulence {
+                t.permute(&perm);
+            }
         }
         self.fluid_grid.rebuild(&self.fluid.x);
         let h = self.params.support;
@@ -418,6 +446,29 @@ impl<const D: usize> World<D> {
         }
         st.coupling_ms = ms(t0) + place_ms;
 
+        if let Some(turb) = &mut self.turbulence {
+            // 3-6. Turbulence (Sec. IV): after the coupling, before the position update.
+            let ctx = StepContext {
+                kernel: &self.kernel,
+                domain: &self.domain,
+                x: &self.fluid.x,
+                v: &self.fluid.v,
+                density: &self.fluid.density,
+                mass: self.fluid.mass,
+                ff: &self.ff,
+                fb: &self.fb,
+                bf: &self.bf,
+                ff_grad: &self.ff_grad,
+                walls: &self.walls,
+                wall_grid: &self.wall_grid,
+                first_body,
+                bodies_moving: moving,
+                h,
+                dt,
+            };
+            turb.step(&ctx, &mut st);
+        }
+
         // 7. Velocities and positions (symplectic Euler).
         let t0 = Instant::now();
         let damp = if self.time < self.params.settle_time {
@@ -425,18 +476,40 @@ impl<const D: usize> World<D> {
         } else {
             1.0
         };
-        {
-            let f = &mut self.fluid;
-            let domain = &self.domain;
-            f.v.par_iter_mut()
-                .zip(f.x.par_iter_mut())
-                .zip(f.accel.par_iter().zip(f.pressure_accel.par_iter()))
-                .with_min_len(1024)
-                .for_each(|((v, x), (a, ap))| {
-                    *v = (*v + (a + ap) * dt) * damp;
-                    *x += *v * dt;
-                    domain.wrap(x);
-                });
+        let f = &mut self.fluid;
+        let domain = &self.domain;
+        match &mut self.turbulence {
+            None => {
+                f.v.par_iter_mut()
+                    .zip(f.x.par_iter_mut())
+                    .zip(f.accel.par_iter().zip(f.pressure_accel.par_iter()))
+                    .with_min_len(1024)
+                    .for_each(|((v, x), (a, ap))| {
+                        *v = (*v + (a + ap) * dt) * damp;
+                        *x += *v * dt;
+                        domain.wrap(x);
+                    });
+            }
+            Some(turb) => {
+                // The instantaneous velocity U + u^v moves the particle; U alone is kept, so
+                // u^v never accumulates into it (Sec. IV-B).
+                let mut wrapped = std::mem::take(&mut turb.wrapped);
+                wrapped.resize(f.x.len(), false);
+                f.v.par_iter_mut()
+                    .zip(f.x.par_iter_mut())
+                    .zip(f.accel.par_iter().zip(f.pressure_accel.par_iter()))
+                    .zip(turb.uv().par_iter().zip(wrapped.par_iter_mut()))
+                    .with_min_len(1024)
+                    .for_each(|(((v, x), (a, ap)), (uv, w))| {
+                        *v = (*v + (a + ap) * dt) * damp;
+                        *x += (*v + uv) * dt;
+                        *w = domain.wrap(x);
+                    });
+                turb.wrapped = wrapped;
+                if domain.any_periodic() {
+                    turb.reset_wrapped();
+                }
+            }
         }
         let vmax2 = reduce::max(&self.fluid.v, |_, v| {
             let s = v.norm_squared() as f64;
