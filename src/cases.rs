@@ -3,7 +3,7 @@
 //! with no options is exactly its validated setup.
 
 use crate::analysis::bodies::{BuoyancyAverager, LeakTracker};
-use crate::analysis::{dambreak, hydrostatic};
+use crate::analysis::{dambreak, hydrostatic, turbulence};
 use crate::scene::{build, Scene};
 use crate::sim::pressure::Method;
 use crate::sim::{StepStats, World};
@@ -20,6 +20,8 @@ pub enum Measure {
     Buoyancy,
     /// Fluid crossing the first body (a plate) inside its outline.
     Leak,
+    /// Turbulence behind the first body in a stream along +x: wake_fraction at the end.
+    Wake,
     None,
 }
 
@@ -67,6 +69,18 @@ pub const CASES: &[Case] = &[
         scene: include_str!("../config/dambreak3d.yaml"),
         measure: Measure::None,
     },
+    Case {
+        name: "cube_flow2d",
+        description: "paper Fig. 5, 2D: a fixed square in a 20 m/s periodic stream, r0 = 0.008 m, ~6k fluid particles; wake_fraction after 3 body lengths (--turbulence on|off)",
+        scene: include_str!("../config/cube_flow2d.yaml"),
+        measure: Measure::Wake,
+    },
+    Case {
+        name: "cube_flow3d",
+        description: "paper Fig. 5: a fixed cube in a 20 m/s periodic stream, ~100k fluid particles; wake_fraction after 3 body lengths (--turbulence on|off)",
+        scene: include_str!("../config/cube_flow3d.yaml"),
+        measure: Measure::Wake,
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Case> {
@@ -83,6 +97,9 @@ pub struct RunOptions {
     /// Untimed steps before the timed ones.
     pub warmup_steps: u64,
     pub method: Option<Method>,
+    /// Turbulence on or off (`turbulence.enabled`); on adds a default section if the scene has
+    /// none.
+    pub turbulence: Option<bool>,
     /// Further dotted scene overrides (key, YAML value).
     pub overrides: Vec<(String, String)>,
 }
@@ -94,6 +111,9 @@ impl Case {
         let mut overrides = opts.overrides.clone();
         if let Some(m) = opts.method {
             overrides.push(("solver.method".into(), m.name().into()));
+        }
+        if let Some(t) = opts.turbulence {
+            overrides.push(("turbulence.enabled".into(), t.to_string()));
         }
         if let Some(n) = opts.particles {
             anyhow::ensure!(n > 0, "--particles must be positive");
@@ -176,7 +196,7 @@ fn run_world<const D: usize>(
     };
     let mut step_ms = Vec::new();
     let (mut iters, mut err_avg, mut err_max, mut dt_sum, mut timed) = (0.0, 0.0, 0.0, 0.0, 0u64);
-    let mut stage = [0.0f64; 5];
+    let mut stage = [0.0f64; 9];
     let mut samples = vec![dambreak::measure(w)];
     let mut forces = hydrostatic::ForceAverager::default();
     let mut max_iteration_hits = 0u64;
@@ -203,6 +223,10 @@ fn run_world<const D: usize>(
             stage[2] += st.pressure_ms;
             stage[3] += st.coupling_ms;
             stage[4] += st.integrate_ms;
+            stage[5] += st.production_ms;
+            stage[6] += st.biot_savart_ms;
+            stage[7] += st.evolution_ms;
+            stage[8] += st.dissipation_ms;
             timed += 1;
         }
         match case.measure {
@@ -242,9 +266,19 @@ fn run_world<const D: usize>(
         json!(w.last.density_error_avg),
     );
     out.insert("max_iteration_steps".into(), json!(max_iteration_hits));
-    for (k, name) in ["neighbours", "forces", "pressure", "coupling", "integrate"]
-        .iter()
-        .enumerate()
+    for (k, name) in [
+        "neighbours",
+        "forces",
+        "pressure",
+        "coupling",
+        "integrate",
+        "production",
+        "biot_savart",
+        "evolution",
+        "dissipation",
+    ]
+    .iter()
+    .enumerate()
     {
         out.insert(format!("{name}_ms_per_step"), json!(stage[k] / n));
     }
@@ -278,6 +312,25 @@ fn run_world<const D: usize>(
         }
         Measure::Leak => {
             out.insert("leaked_particles".into(), json!(leak.leaks));
+        }
+        Measure::Wake => {
+            let c = w.bodies.list[0].pose.translation.vector;
+            let c = crate::sim::bodies::to_sim::<D>(&c);
+            let mut e = crate::sim::Vect::<D>::zeros();
+            e[0] = 1.0;
+            out.insert(
+                "vortex_particles".into(),
+                json!(w.turbulence().map_or(0, |t| t.vortex_count())),
+            );
+            out.insert(
+                "wake_fraction".into(),
+                json!(turbulence::wake_fraction(w, &c, &e)),
+            );
+            out.insert(
+                "total_vorticity".into(),
+                json!(turbulence::total_vorticity(w)),
+            );
+            out.insert("turbulence".into(), json!(w.turbulence().is_some()));
         }
         _ => {}
     }

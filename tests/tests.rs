@@ -5,4 +5,5 @@
 mod bodies;
 mod fluid_core;
 mod robot;
+mod turbulence;
 mod util;

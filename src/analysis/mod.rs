@@ -5,3 +5,4 @@ pub mod bodies;
 pub mod dambreak;
 pub mod hydrostatic;
 pub mod reference;
+pub mod turbulence;

@@ -29,6 +29,9 @@ struct Args {
     warmup_steps: u64,
     #[arg(long, value_parser = parse_method)]
     method: Option<Method>,
+    /// Solid-induced turbulence on or off (default: as the case's scene says, on for cube_flow*).
+    #[arg(long, value_parser = parse_on_off)]
+    turbulence: Option<bool>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -41,6 +44,14 @@ struct Args {
     /// A scene override, key=value (dotted scene field, YAML value); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("expected on or off, got '{s}'")),
+    }
 }
 
 fn parse_method(s: &str) -> Result<Method, String> {
@@ -100,6 +111,7 @@ fn run() -> anyhow::Result<()> {
         steps: args.steps,
         warmup_steps: args.warmup_steps,
         method: args.method,
+        turbulence: args.turbulence,
         overrides,
     };
     let mut medians = Vec::new();

@@ -141,6 +141,7 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
             .filter(|t| t.enabled)
             .map(|t| TurbulenceParams {
                 gamma: t.gamma.unwrap_or(-1.0 / h as f64) as Real,
+                separation_threshold: t.separation_threshold as Real,
                 vp_threshold: t.vp_threshold as Real,
                 bs_cutoff: t.bs_cutoff.map_or(h, |c| (c as Real).min(h)),
                 diffusion_nu: t

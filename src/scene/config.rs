@@ -50,6 +50,10 @@ pub struct TurbulenceSection {
     /// n × u_tan. +1/h reproduces the paper's eq. 10 as printed (the opposite sense).
     #[serde(default)]
     pub gamma: Option<f64>,
+    /// Noise floor ε of the separation test u_diff·n < −ε·U_ref (U_ref: RMS relative speed of
+    /// the fluid next to the bodies), dimensionless, in [0, 1); 0 is the paper's u_diff·n < 0.
+    #[serde(default = "default_separation_threshold")]
+    pub separation_threshold: f64,
     /// |ω| above which a particle with no solid neighbour is a vortex particle, 1/s; ≥ 0.
     #[serde(default = "default_vp_threshold")]
     pub vp_threshold: f64,
@@ -75,6 +79,9 @@ pub struct TurbulenceSection {
     pub dissipation: bool,
 }
 
+fn default_separation_threshold() -> f64 {
+    0.5
+}
 fn default_vp_threshold() -> f64 {
     1e-3
 }
@@ -591,6 +598,9 @@ impl TurbulenceSection {
             if !g.is_finite() {
                 return e("gamma", format!("must be finite (1/m), got {g}"));
             }
+        }
+        if !(0.0..1.0).contains(&self.separation_threshold) {
+            return e("separation_threshold", "must lie in [0, 1)".into());
         }
         if !(self.vp_threshold.is_finite() && self.vp_threshold >= 0.0) {
             return e("vp_threshold", "must be ≥ 0 (1/s)".into());

@@ -460,9 +460,7 @@ impl<const D: usize> World<D> {
                 bf: &self.bf,
                 ff_grad: &self.ff_grad,
                 walls: &self.walls,
-                wall_grid: &self.wall_grid,
                 first_body,
-                bodies_moving: moving,
                 h,
                 dt,
             };

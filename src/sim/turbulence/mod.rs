@@ -33,7 +33,6 @@ pub mod evolution;
 pub mod production;
 
 use super::domain::Domain;
-use super::grid::Grid;
 use super::kernel::{CubicSpline, Gaussian};
 use super::neighbours::{NeighbourLists, PairValues};
 use super::world::StepStats;
@@ -49,6 +48,8 @@ use std::time::Instant;
 pub struct TurbulenceParams {
     /// γ of eq. 10, 1/m. Scene default −1/h (the physical sense, see the module doc).
     pub gamma: Real,
+    /// ε of the separation test u_diff·n < −ε U_ref (dimensionless; 0: the paper's < 0).
+    pub separation_threshold: Real,
     /// A fluid particle with |ω| above this (1/s) and no solid neighbour is a vortex particle.
     pub vp_threshold: Real,
     /// Cut-off radius of the Biot–Savart sum (eq. 13), m; at most h (the neighbour lists' reach).
@@ -220,9 +221,8 @@ pub struct Turbulence<const D: usize> {
     /// Per body particle (index − first body particle): outward unit normal and SP flag.
     normals: Vec<Vect<D>>,
     separating: Vec<bool>,
-    /// Body particles' body neighbours, for the normals.
-    bb: NeighbourLists,
-    normals_valid: bool,
+    u_diff: Vec<Vect<D>>,
+    u_avg: Vec<Vect<D>>,
     gaussian: Gaussian<D>,
 }
 
@@ -240,11 +240,8 @@ pub struct StepContext<'a, const D: usize> {
     pub bf: &'a NeighbourLists,
     pub ff_grad: &'a PairValues<Vect<D>>,
     pub walls: &'a Boundary<D>,
-    pub wall_grid: &'a Grid<D>,
     /// Index of the first body particle in `walls`.
     pub first_body: usize,
-    /// Whether any body moved this step (normals must be recomputed).
-    pub bodies_moving: bool,
     pub h: Real,
     pub dt: Real,
 }
@@ -264,8 +261,8 @@ impl<const D: usize> Turbulence<D> {
             wrapped: vec![false; n],
             normals: Vec::new(),
             separating: Vec::new(),
-            bb: NeighbourLists::default(),
-            normals_valid: false,
+            u_diff: Vec::new(),
+            u_avg: Vec::new(),
             gaussian,
         }
     }
@@ -367,11 +364,15 @@ impl<const D: usize> Turbulence<D> {
         production::near_solid(ctx, &mut self.near_solid);
         self.produced.iter_mut().for_each(|p| *p = false);
         if self.params.production {
-            if !self.normals_valid || ctx.bodies_moving {
-                production::solid_normals(ctx, &mut self.bb, &mut self.normals);
-                self.normals_valid = true;
-            }
-            production::separation_points(ctx, &self.normals, &mut self.separating);
+            production::solid_normals(ctx, &mut self.normals);
+            production::separation_points(
+                ctx,
+                &self.normals,
+                self.params.separation_threshold,
+                &mut self.u_diff,
+                &mut self.u_avg,
+                &mut self.separating,
+            );
             let gamma = self.params.gamma;
             let (sep, nrm) = (&self.separating, &self.normals);
             let (lt, pr) = (&mut self.lifetime, &mut self.produced);

@@ -2,12 +2,17 @@
 //!
 //! - BLFP: a fluid particle within d_T = h of a solid (body) particle (the paper's choice d_T = h,
 //!   so the fluid neighbours of the solid particles form the boundary layer).
-//! - n_i: outward unit normal of solid particle i from the gradient of the solid's colour field,
-//!   n_i = −∇C_i/|∇C_i|, C(x) = Σ_b V_b W(x − x_b) over body particles. The paper takes the
-//!   colour-field gradient of [37] without saying over which particles; the solid's own field
-//!   depends on its geometry only, not on how the fluid happens to be arranged around it.
+//! - n_i: outward unit normal of solid particle i from the gradient of the fluid's smoothed colour
+//!   field at it (the interface normal of the paper's ref. [37]), n_i = ∇C_i/|∇C_i|,
+//!   C(x) = Σ_j (m_j/ρ_j) W(x − x_j). The solid's own colour field would not do: bodies are
+//!   sampled as a shell two layers deep, and at the inner layer its gradient points inwards.
 //! - u_diff_i = Σ_j (u_i − u_j) W_ij / Σ_j W_ij over i's fluid neighbours; i is a separation point
 //!   (SP) when u_diff_i·n_i < 0 (the fluid next to it moves away from the surface).
+//!   Deviation: the comparison is made against a noise floor, u_diff_i·n_i < −ε U_ref, U_ref the
+//!   RMS of |u_diff| over the wetted body particles and ε = `separation_threshold`. PCISPH
+//!   particle velocities at a stagnation face jitter by about 10% of the stream (measured on the
+//!   1 m/s square: fluid next to the front face moving upstream at 0.05-0.1 m/s from step to
+//!   step), and with ε = 0 that jitter alone makes front-face SPs. ε = 0 is the paper's test.
 //! - A BLFP j next to an SP i with x_ji·u_ji > 0 is shed: ω_j = γ (u_ji_tan × n_i) (eq. 10),
 //!   u_ji_tan the part of u_j − u_i tangent to the surface. With several such SPs, the W-weighted
 //!   mean. Assigned, not accumulated; the shedding resets the particle's lifetime.
@@ -17,7 +22,7 @@
 //! i its fluid neighbours), so there are no write races.
 
 use super::{Omega, StepContext};
-use crate::sim::{Real, Vect};
+use crate::sim::{reduce, Real, Vect};
 use rayon::prelude::*;
 
 /// Marks the fluid particles that have a body particle within h.
@@ -29,48 +34,46 @@ pub fn near_solid<const D: usize>(ctx: &StepContext<D>, out: &mut [bool]) {
         .for_each(|(j, o)| *o = ctx.fb.of(j).iter().any(|&b| b >= first));
 }
 
-/// Outward normals of the body particles from their colour-field gradient.
-pub fn solid_normals<const D: usize>(
-    ctx: &StepContext<D>,
-    bb: &mut crate::sim::neighbours::NeighbourLists,
-    out: &mut Vec<Vect<D>>,
-) {
+/// Outward normals of the body particles: the gradient of the fluid's smoothed colour field
+/// C(x) = Σ_j (m_j/ρ_j) W(x − x_j) at each body particle, n_i = ∇C_i/|∇C_i| (it points from the
+/// solid into the fluid); zero where no fluid is within h.
+pub fn solid_normals<const D: usize>(ctx: &StepContext<D>, out: &mut Vec<Vect<D>>) {
     let from = ctx.first_body;
     let walls = ctx.walls;
-    let nb = walls.len() - from;
-    out.resize(nb, Vect::zeros());
-    if nb == 0 {
-        return;
-    }
-    bb.build(&walls.x[from..], ctx.wall_grid, ctx.domain, ctx.h);
+    out.resize(walls.len() - from, Vect::zeros());
     let (k, dom) = (ctx.kernel, ctx.domain);
     out.par_iter_mut().enumerate().for_each(|(i, n)| {
         let xi = &walls.x[from + i];
         let mut g = Vect::<D>::zeros();
-        for &b in bb.of(i) {
-            let b = b as usize;
-            if b < from || b == from + i {
-                continue;
-            }
-            let d = dom.delta(xi, &walls.x[b]);
-            // Ψ_b = ρ0 V_b: a constant factor does not change the direction.
-            g += k.grad(&d, d.norm()) * walls.psi[b];
+        for &j in ctx.bf.of(from + i) {
+            let j = j as usize;
+            let d = dom.delta(xi, &ctx.x[j]);
+            g += k.grad(&d, d.norm()) * (ctx.mass / ctx.density[j]);
         }
         let l = g.norm();
-        *n = if l > 0.0 { -g / l } else { Vect::zeros() };
+        // ∇W(x_i − x_j) points from i towards j: the sum points into the fluid.
+        *n = if l > 0.0 { g / l } else { Vect::zeros() };
     });
 }
 
-/// SP flags of the body particles: u_diff_i·n_i < 0.
+/// SP flags of the body particles: u_diff_i·n_i < −ε U_ref, with U_ref the RMS of |u_diff| over
+/// the body particles that have fluid neighbours and ε = `separation_threshold` (0: the paper's
+/// u_diff·n < 0). `u_diff` is scratch, one per body particle.
 pub fn separation_points<const D: usize>(
     ctx: &StepContext<D>,
     normals: &[Vect<D>],
+    threshold: Real,
+    u_diff: &mut Vec<Vect<D>>,
+    u_avg: &mut Vec<Vect<D>>,
     out: &mut Vec<bool>,
 ) {
     let from = ctx.first_body;
     out.resize(normals.len(), false);
+    u_diff.resize(normals.len(), Vect::zeros());
+    let fresh = u_avg.len() != normals.len();
+    u_avg.resize(normals.len(), Vect::zeros());
     let (k, dom, walls) = (ctx.kernel, ctx.domain, ctx.walls);
-    out.par_iter_mut().enumerate().for_each(|(i, sp)| {
+    u_diff.par_iter_mut().enumerate().for_each(|(i, ud)| {
         let b = from + i;
         let (xi, ui) = (&walls.x[b], &walls.v[b]);
         let mut sum = Vect::<D>::zeros();
@@ -81,7 +84,24 @@ pub fn separation_points<const D: usize>(
             sum += (ui - ctx.v[j]) * w;
             sw += w;
         }
-        *sp = sw > 0.0 && normals[i] != Vect::<D>::zeros() && sum.dot(&normals[i]) / sw < 0.0;
+        *ud = if sw > 0.0 { sum / sw } else { Vect::zeros() };
+    });
+    let wet = reduce::sum(u_diff, |i, _| f64::from(!ctx.bf.of(from + i).is_empty()));
+    let u_ref = (reduce::sum(u_diff, |_, u| u.norm_squared() as f64) / wet.max(1.0)).sqrt() as Real;
+    let floor = threshold * u_ref;
+    // Smoothed in time over the time the flow takes to cross one support radius, τ = h/U_ref.
+    let a = if fresh || u_ref <= 0.0 {
+        1.0
+    } else {
+        (ctx.dt * u_ref / ctx.h).min(1.0)
+    };
+    u_avg.par_iter_mut().zip(u_diff.par_iter()).for_each(|(m, u)| *m += (u - *m) * a);
+    let u_diff = &*u_avg;
+    out.par_iter_mut().enumerate().for_each(|(i, sp)| {
+        let n = &normals[i];
+        *sp = *n != Vect::<D>::zeros()
+            && !ctx.bf.of(from + i).is_empty()
+            && u_diff[i].dot(n) < -floor;
     });
 }
 
