@@ -1,18 +1,19 @@
 # The paper's Fig. 5 in 2D: a fixed square (the y = 0 section of urdf/box.urdf, 0.1 m) in a
 # 20 m/s stream, periodic along x with a period of 8 body lengths, no gravity, r0 = 0.008 m
-# (h = 0.016 m, the paper's Table I). Δt is CFL-limited (0.4·h/v_max). The run lasts until the
+# (h = 0.016 m, the paper's Table I). Δt is CFL-limited (0.2·h/v_max; XSPH 0.1: the impulsive 20 m/s start blows up PCISPH at CFL 0.4 without it, measured). The run lasts until the
 # stream has passed 3 body lengths (0.3 m / 20 m/s); fluid_bench reports wake_fraction then.
 dim: 2
 fluid:
   spacing: 0.008
   rest_density: 1000
   viscosity: 0.01
+  xsph: 0.1
 solver:
   method: pcisph
   eta: 0.005
 time:
   dt: 0.0003
-  cfl: 0.4
+  cfl: 0.2
   duration: 0.015
   max_speed: 80
 gravity: [0, 0, 0]

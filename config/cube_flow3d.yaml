@@ -7,12 +7,13 @@ fluid:
   spacing: 0.01
   rest_density: 1000
   viscosity: 0.01
+  xsph: 0.1
 solver:
   method: pcisph
   eta: 0.005
 time:
   dt: 0.0004
-  cfl: 0.4
+  cfl: 0.2
   duration: 0.015
   max_speed: 80
 gravity: [0, 0, 0]

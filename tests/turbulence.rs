@@ -373,6 +373,7 @@ fn pse_diffuses_lamb_oseen_vortex_2d() {
         nu,
         stretching: false,
         dt,
+        flush: 0.0,
     };
     let mut samples = vec![(0.0f64, rc2_0)];
     pool(2).install(|| {

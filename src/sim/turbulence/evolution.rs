@@ -9,7 +9,8 @@
 //!   antisymmetric, so with equal volumes the total circulation Σ V ω is kept to round-off.
 //!
 //! Both terms are evaluated from ω at the start of the stage and written to a second buffer
-//! (gather, no write races).
+//! (gather, no write races). Deviation: |ω| below a floor (10⁻³ of `vp_threshold`) is set to
+//! zero, so the diffusion does not spread vanishing values over the whole fluid.
 
 use super::Omega;
 use crate::sim::domain::Domain;
@@ -36,6 +37,11 @@ pub struct Evolution<'a, const D: usize> {
     pub nu: Real,
     pub stretching: bool,
     pub dt: Real,
+    /// |ω| below this (1/s) is set to zero at the end of the stage. PSE hands every neighbour
+    /// a share, so without a floor the whole fluid fills within a few hundred steps with ever
+    /// smaller, finally subnormal, values that carry nothing and cost much time (measured: the
+    /// 100k cube stream spent 72 ms per step here). 0: no floor.
+    pub flush: Real,
 }
 
 impl<const D: usize> Evolution<'_, D> {
@@ -75,7 +81,8 @@ impl<const D: usize> Evolution<'_, D> {
                         d += wi.stretch_term(&du, g);
                     }
                 }
-                *o = wi + d * dt;
+                let w = wi + d * dt;
+                *o = if w.norm() < self.flush { W::zero() } else { w };
             });
     }
 }

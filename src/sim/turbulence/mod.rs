@@ -408,6 +408,7 @@ impl<const D: usize> Turbulence<D> {
                 nu: if p.diffusion { p.diffusion_nu } else { 0.0 },
                 stretching: p.stretching,
                 dt: ctx.dt,
+                flush: 1e-3 * p.vp_threshold,
             };
             match (&self.omega, &mut self.omega_next) {
                 (Vorticity::Scalar(w), Vorticity::Scalar(o)) => e.evolve(w, o),
