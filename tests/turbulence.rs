@@ -63,7 +63,8 @@ fn check_separation<const D: usize>(w: &mut World<D>, steps: usize, what: &str) 
                 first_violation.get_or_insert(format!("step {s}: SP on the front face at {x:?}"));
             } else if (x - c).dot(&e) <= 0.0 {
                 ahead += 1;
-                first_violation.get_or_insert(format!("step {s}: SP at {x:?}, ahead of the centre"));
+                first_violation
+                    .get_or_insert(format!("step {s}: SP at {x:?}, ahead of the centre"));
             }
             if n.dot(&e) > 0.7 {
                 rear_face_sps += 1;
@@ -83,7 +84,9 @@ fn check_separation<const D: usize>(w: &mut World<D>, steps: usize, what: &str) 
                 .unwrap();
             if t.solid_normal(k).dot(&e) < -0.7 {
                 upstream_shed += 1;
-                first_violation.get_or_insert(format!("step {s}: particle at {xi:?} next to the upstream face got ω"));
+                first_violation.get_or_insert(format!(
+                    "step {s}: particle at {xi:?} next to the upstream face got ω"
+                ));
             }
         }
     }
@@ -94,7 +97,11 @@ fn check_separation<const D: usize>(w: &mut World<D>, steps: usize, what: &str) 
     );
     assert!(sps > 0, "{what}: no separation point at all");
     assert!(shed > 0, "{what}: nothing shed");
-    assert_eq!((front, ahead, upstream_shed), (0, 0, 0), "{what}: {first_violation:?}");
+    assert_eq!(
+        (front, ahead, upstream_shed),
+        (0, 0, 0),
+        "{what}: {first_violation:?}"
+    );
 }
 
 /// The 3D stream scene coarsened for the test budget: r0 = 12.5 mm (8 particles across the
@@ -120,7 +127,11 @@ fn stream_2d_overrides() -> Vec<(String, String)> {
 #[test]
 #[ignore = "measured: 72/548 SP-steps on the front face, 150 ahead of the centre, 57/721 sheds next to the upstream face"]
 fn separation_geometry_square_2d() {
-    let mut w = world_from("cube_flow2d", &stream_yaml("cube_flow2d", 1.0), &stream_2d_overrides());
+    let mut w = world_from(
+        "cube_flow2d",
+        &stream_yaml("cube_flow2d", 1.0),
+        &stream_2d_overrides(),
+    );
     let AnyWorld::D2(w) = &mut w else { panic!() };
     pool(2).install(|| check_separation(w, 150, "square 2D"));
 }
@@ -157,7 +168,10 @@ turbulence: {}
 ";
     let (s_rate, w_drift) = (10.0f32, 0.5f32);
     for (gamma, sign) in [(None, -1.0f32), (Some("62.5"), 1.0)] {
-        let ov: Vec<(String, String)> = gamma.map(|g| set("turbulence.gamma", g)).into_iter().collect();
+        let ov: Vec<(String, String)> = gamma
+            .map(|g| set("turbulence.gamma", g))
+            .into_iter()
+            .collect();
         let mut any = world_from("plate_shear", yaml, &ov);
         let AnyWorld::D2(w) = &mut any else { panic!() };
         for i in 0..w.fluid.len() {
@@ -175,16 +189,25 @@ turbulence: {}
             })
             .map(|i| t.vorticity_scalar(i).unwrap())
             .collect();
-        let sps = (0..w.walls.len() - first).filter(|&k| t.separation_point(k) && t.solid_normal(k)[1].abs() > 0.7).count();
-        eprintln!("γ = {gamma:?}: {sps} SPs on the faces, {} shed, ω in [{:?}, {:?}]", shed.len(),
+        let sps = (0..w.walls.len() - first)
+            .filter(|&k| t.separation_point(k) && t.solid_normal(k)[1].abs() > 0.7)
+            .count();
+        eprintln!(
+            "γ = {gamma:?}: {sps} SPs on the faces, {} shed, ω in [{:?}, {:?}]",
+            shed.len(),
             shed.iter().cloned().fold(f32::INFINITY, f32::min),
-            shed.iter().cloned().fold(f32::NEG_INFINITY, f32::max));
+            shed.iter().cloned().fold(f32::NEG_INFINITY, f32::max)
+        );
         assert!(shed.len() >= 10, "the faces shed along their length");
-        assert!(shed.iter().all(|&o| o * sign > 0.0), "γ = {gamma:?}: sign of ω");
+        assert!(
+            shed.iter().all(|&o| o * sign > 0.0),
+            "γ = {gamma:?}: sign of ω"
+        );
     }
 }
 
 /// Eq. 13 against a brute-force double loop over all pairs with the same formula (f64).
+#[allow(clippy::needless_range_loop)]
 fn check_biot_savart<const D: usize>(n: usize, seed: u64) {
     use fluid_node::sim::domain::Domain;
     use fluid_node::sim::grid::Grid;
@@ -194,14 +217,18 @@ fn check_biot_savart<const D: usize>(n: usize, seed: u64) {
     use fluid_node::sim::{Real, Vect};
     let mut r = seed;
     let mut rnd = || {
-        r = r.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        r = r
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((r >> 40) as f64 / (1u64 << 24) as f64) as Real
     };
     let h = 0.1;
     let mut periodic = [false; D];
     periodic[0] = true;
     let dom = Domain::new(Vect::<D>::zeros(), Vect::<D>::repeat(0.6), periodic);
-    let x: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| 0.6 * rnd()).map(|c| c.min(0.5999))).collect();
+    let x: Vec<Vect<D>> = (0..n)
+        .map(|_| Vect::<D>::from_fn(|_, _| 0.6 * rnd()).map(|c| c.min(0.5999)))
+        .collect();
     let density: Vec<Real> = (0..n).map(|_| 900.0 + 200.0 * rnd()).collect();
     let kind: Vec<u8> = (0..n).map(|_| if rnd() < 0.7 { 2 } else { 1 }).collect();
     let mass = 0.37;
@@ -211,17 +238,34 @@ fn check_biot_savart<const D: usize>(n: usize, seed: u64) {
     ff.build(&x, &grid, &dom, h);
     let g = Gaussian::<D>::new(h, h);
     let mut out = vec![Vect::<D>::zeros(); n];
-    fn brute<const D: usize, W: Omega>(x: &[Vect<D>], dom: &Domain<D>, h: f64, w: &[W], to64: impl Fn(&W, &Vect<D>) -> Vec<f64>, density: &[Real], kind: &[u8], mass: f64, i: usize) -> Vec<f64> {
+    #[allow(clippy::too_many_arguments)]
+    fn brute<const D: usize, W: Omega>(
+        x: &[Vect<D>],
+        dom: &Domain<D>,
+        h: f64,
+        w: &[W],
+        to64: impl Fn(&W, &Vect<D>) -> Vec<f64>,
+        density: &[Real],
+        kind: &[u8],
+        mass: f64,
+        i: usize,
+    ) -> Vec<f64> {
         let mut s = vec![0.0f64; D];
         let norm = (2.0 * std::f64::consts::PI * h * h).powf(-(D as f64) / 2.0);
         for j in 0..x.len() {
-            if kind[j] != 2 { continue; }
+            if kind[j] != 2 {
+                continue;
+            }
             let r = dom.delta(&x[i], &x[j]);
             let r2: f64 = r.iter().map(|&c| (c as f64) * (c as f64)).sum();
-            if r2 >= h * h { continue; }
+            if r2 >= h * h {
+                continue;
+            }
             let wg = norm * (-r2 / (2.0 * h * h)).exp();
             let c = to64(&w[j], &r);
-            for k in 0..D { s[k] += mass / density[j] as f64 * c[k] * wg; }
+            for k in 0..D {
+                s[k] += mass / density[j] as f64 * c[k] * wg;
+            }
         }
         s
     }
@@ -231,25 +275,59 @@ fn check_biot_savart<const D: usize>(n: usize, seed: u64) {
         let w: Vec<Real> = (0..n).map(|_| 20.0 * (rnd() - 0.5)).collect();
         biot_savart::fluctuating_velocity(&g, &dom, &ff, &x, &density, mass, &w, &kind, &mut out);
         for i in 0..n {
-            let b = brute(&x, &dom, h as f64, &w, |w, r| vec![-(*w as f64) * r[1] as f64, (*w as f64) * r[0] as f64], &density, &kind, mass as f64, i);
-            for k in 0..D { worst = worst.max((out[i][k] as f64 - b[k]).abs()); scale = scale.max(b[k].abs()); }
+            let b = brute(
+                &x,
+                &dom,
+                h as f64,
+                &w,
+                |w, r| vec![-(*w as f64) * r[1] as f64, (*w as f64) * r[0] as f64],
+                &density,
+                &kind,
+                mass as f64,
+                i,
+            );
+            for k in 0..D {
+                worst = worst.max((out[i][k] as f64 - b[k]).abs());
+                scale = scale.max(b[k].abs());
+            }
         }
     } else {
         use nalgebra::Vector3;
-        let w: Vec<Vector3<Real>> = (0..n).map(|_| Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 20.0).collect();
+        let w: Vec<Vector3<Real>> = (0..n)
+            .map(|_| Vector3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 20.0)
+            .collect();
         biot_savart::fluctuating_velocity(&g, &dom, &ff, &x, &density, mass, &w, &kind, &mut out);
         for i in 0..n {
-            let b = brute(&x, &dom, h as f64, &w, |w, r| {
-                let (a, b) = (w.cast::<f64>(), Vector3::new(r[0] as f64, r[1] as f64, r[2] as f64));
-                a.cross(&b).iter().cloned().collect()
-            }, &density, &kind, mass as f64, i);
-            for k in 0..D { worst = worst.max((out[i][k] as f64 - b[k]).abs()); scale = scale.max(b[k].abs()); }
+            let b = brute(
+                &x,
+                &dom,
+                h as f64,
+                &w,
+                |w, r| {
+                    let (a, b) = (
+                        w.cast::<f64>(),
+                        Vector3::new(r[0] as f64, r[1] as f64, r[2] as f64),
+                    );
+                    a.cross(&b).iter().cloned().collect()
+                },
+                &density,
+                &kind,
+                mass as f64,
+                i,
+            );
+            for k in 0..D {
+                worst = worst.max((out[i][k] as f64 - b[k]).abs());
+                scale = scale.max(b[k].abs());
+            }
         }
     }
     eprintln!("D = {D}: max |u^v − brute| = {worst:e}, max |u^v| = {scale:e}");
     assert!(scale > 0.0);
     // f32 accumulation over ≤ 100 terms: round-off, relative to the largest velocity.
-    assert!(worst <= 1e-5 * scale, "eq. 13 differs from the brute-force sum: {worst} vs {scale}");
+    assert!(
+        worst <= 1e-5 * scale,
+        "eq. 13 differs from the brute-force sum: {worst} vs {scale}"
+    );
 }
 
 #[test]
@@ -282,19 +360,28 @@ turbulence: {beta: 0.04, production: false, biot_savart: false, diffusion: false
         t.set_vorticity(i, &[1.0 + i as f32 * 0.01]);
         t.set_lifetime(i, (i % 50) as f32 * 0.7);
     }
-    let before: Vec<(u32, f32, f32)> = (0..n).map(|i| (ids[i], t.vorticity_scalar(i).unwrap(), t.lifetime(i))).collect();
+    let before: Vec<(u32, f32, f32)> = (0..n)
+        .map(|i| (ids[i], t.vorticity_scalar(i).unwrap(), t.lifetime(i)))
+        .collect();
     let dt = w.next_dt() as f64;
     w.step().unwrap();
     let t = w.turbulence().unwrap();
     let mut worst = 0.0f64;
     for i in 0..n {
-        let (id, w0, life) = before.iter().find(|b| b.0 == w.fluid.id[i]).copied().unwrap();
+        let (id, w0, life) = before
+            .iter()
+            .find(|b| b.0 == w.fluid.id[i])
+            .copied()
+            .unwrap();
         let _ = id;
         let (l, d) = (life as f64, dt);
         let expect = (-0.04 * ((l + d).powi(2) - l * l) / 2.0).exp();
         let got = t.vorticity_scalar(i).unwrap() as f64 / w0 as f64;
         worst = worst.max((got - expect).abs() / expect);
-        assert!((t.lifetime(i) as f64 - (l + d)).abs() < 1e-5 * (1.0 + l), "lifetime advances by Δt");
+        assert!(
+            (t.lifetime(i) as f64 - (l + d)).abs() < 1e-5 * (1.0 + l),
+            "lifetime advances by Δt"
+        );
     }
     eprintln!("dissipation factor: worst relative error {worst:e}");
     assert!(worst < 1e-6, "factor off by {worst}");
@@ -349,17 +436,28 @@ fn pse_diffuses_lamb_oseen_vortex_2d() {
     let gamma = 1.0f64;
     let mut omega: Vec<Real> = x
         .iter()
-        .map(|p| (gamma / (std::f64::consts::PI * rc0 * rc0) * (-(p.norm_squared() as f64) / (rc0 * rc0)).exp()) as Real)
+        .map(|p| {
+            (gamma / (std::f64::consts::PI * rc0 * rc0)
+                * (-(p.norm_squared() as f64) / (rc0 * rc0)).exp()) as Real
+        })
         .collect();
     let mut next = vec![0.0 as Real; n];
     let moments = |w: &[Real]| {
         let v = (r0 * r0) as f64;
         let c: f64 = w.iter().map(|&o| v * o as f64).sum();
-        let m2: f64 = w.iter().zip(&x).map(|(&o, p)| v * o as f64 * p.norm_squared() as f64).sum();
+        let m2: f64 = w
+            .iter()
+            .zip(&x)
+            .map(|(&o, p)| v * o as f64 * p.norm_squared() as f64)
+            .sum();
         (c, m2 / c)
     };
     let (c0, rc2_0) = moments(&omega);
-    assert!(rc2_0.sqrt() >= 5.0 * r0 as f64 * 0.99, "r_c(0) = {}", rc2_0.sqrt());
+    assert!(
+        rc2_0.sqrt() >= 5.0 * r0 as f64 * 0.99,
+        "r_c(0) = {}",
+        rc2_0.sqrt()
+    );
     let e = Evolution {
         kernel: &kernel,
         domain: &dom,
@@ -386,9 +484,13 @@ fn pse_diffuses_lamb_oseen_vortex_2d() {
     let (c1, rc2_1) = moments(&omega);
     // Least-squares slope of r_c²(t).
     let m = samples.len() as f64;
-    let (st, sy) = samples.iter().fold((0.0, 0.0), |a, s| (a.0 + s.0, a.1 + s.1));
+    let (st, sy) = samples
+        .iter()
+        .fold((0.0, 0.0), |a, s| (a.0 + s.0, a.1 + s.1));
     let (mt, my) = (st / m, sy / m);
-    let (num, den) = samples.iter().fold((0.0, 0.0), |a, s| (a.0 + (s.0 - mt) * (s.1 - my), a.1 + (s.0 - mt).powi(2)));
+    let (num, den) = samples.iter().fold((0.0, 0.0), |a, s| {
+        (a.0 + (s.0 - mt) * (s.1 - my), a.1 + (s.0 - mt).powi(2))
+    });
     let slope = num / den;
     let ratio = slope / (4.0 * nu as f64);
     eprintln!("PSE Lamb–Oseen: {steps} steps, r_c² {rc2_0:.3e} → {rc2_1:.3e} m², slope / 4ν = {ratio:.4}, circulation {c0:.6} → {c1:.6}");
@@ -405,7 +507,11 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
         w.step().unwrap_or_else(|g| panic!("{what}: {g}"));
     }
     let f = fluid_node::analysis::turbulence::wake_fraction(w, &c, &e).expect("some vorticity");
-    eprintln!("{what}: wake_fraction {f:.4} at t = {:.3} s, {} vortex particles", w.time(), w.turbulence().unwrap().vortex_count());
+    eprintln!(
+        "{what}: wake_fraction {f:.4} at t = {:.3} s, {} vortex particles",
+        w.time(),
+        w.turbulence().unwrap().vortex_count()
+    );
     f
 }
 
@@ -414,7 +520,11 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
 #[test]
 #[ignore = "measured wake_fraction 0.880 < 0.95 (2D square, 1 m/s, 0.3 s); 3D passes at 0.983"]
 fn wake_is_behind_not_ahead_2d() {
-    let mut any = world_from("cube_flow2d", &stream_yaml("cube_flow2d", 1.0), &stream_2d_overrides());
+    let mut any = world_from(
+        "cube_flow2d",
+        &stream_yaml("cube_flow2d", 1.0),
+        &stream_2d_overrides(),
+    );
     let AnyWorld::D2(w) = &mut any else { panic!() };
     let f = pool(2).install(|| wake_after_three_lengths(w, "square 2D"));
     assert!(f >= 0.95, "wake_fraction {f} < 0.95");
@@ -435,8 +545,9 @@ fn wake_is_behind_not_ahead_3d() {
 fn tow_and_stop(dissipation: bool) -> (f64, f64) {
     use fluid_node::analysis::turbulence::{kinetic_energies, total_vorticity};
     use fluid_node::sim::bodies::Drive;
-    let yaml = format!("dim: 2
-fluid: {{spacing: 0.0125, viscosity: 0.6}}
+    let yaml = format!(
+        "dim: 2
+fluid: {{spacing: 0.0125, viscosity: 0.6, xsph: 0.1}}
 time: {{dt: 0.002, max_speed: 10}}
 gravity: [0, 0, 0]
 tank: {{min: [0, 0], max: [1.5, 0.4]}}
@@ -445,7 +556,8 @@ bodies:
   - {{name: square, urdf: package://fluid_node/box.urdf, kind: kinematic,
      pose: {{xyz: [0.2, 0, 0.2]}}, velocity: [1, 0, 0]}}
 turbulence: {{dissipation: {dissipation}}}
-");
+"
+    );
     let mut any = world_from("tow_stop", &yaml, &[]);
     let AnyWorld::D2(w) = &mut any else { panic!() };
     pool(2).install(|| {
@@ -485,7 +597,11 @@ turbulence: {{dissipation: {dissipation}}}
 fn vorticity_dies_away_after_the_body_stops_2d() {
     let (s0, s1) = tow_and_stop(true);
     assert!(s0 > 0.0, "the tow produced vorticity");
-    assert!(s1 <= 0.02 * s0, "Σ V|ω| 15 s after the stop is {:.2}% of its value at the stop", 100.0 * s1 / s0);
+    assert!(
+        s1 <= 0.02 * s0,
+        "Σ V|ω| 15 s after the stop is {:.2}% of its value at the stop",
+        100.0 * s1 / s0
+    );
     // Without dissipation: measured and printed (the paper's "keeps moving"), not asserted.
     let _ = tow_and_stop(false);
 }
@@ -506,7 +622,10 @@ fn square_stream_10_s_stable_2d() {
         scene: Box::leak(stream_yaml("cube_flow2d", 1.0).into_boxed_str()),
         measure: Measure::Wake,
     };
-    let opts = RunOptions { overrides: ov, ..Default::default() };
+    let opts = RunOptions {
+        overrides: ov,
+        ..Default::default()
+    };
     let mut vmax = 0.0f32;
     let out = pool(2)
         .install(|| cases::run(&case, &opts, &mut |st, _| vmax = vmax.max(st.max_speed)))

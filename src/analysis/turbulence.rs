@@ -45,9 +45,10 @@ pub fn kinetic_energies<const D: usize>(w: &World<D>) -> (f64, f64) {
     let ku = 0.5 * m * reduce::sum(&w.fluid.v, |_, v| v.norm_squared() as f64);
     let kv = match w.turbulence() {
         Some(t) => {
-            0.5 * m * reduce::sum(&w.fluid.v, |i, _| {
-                t.fluctuating_velocity(i).norm_squared() as f64
-            })
+            0.5 * m
+                * reduce::sum(&w.fluid.v, |i, _| {
+                    t.fluctuating_velocity(i).norm_squared() as f64
+                })
         }
         None => 0.0,
     };

@@ -32,11 +32,11 @@ pub mod dissipation;
 pub mod evolution;
 pub mod production;
 
+use super::boundary::Boundary;
 use super::domain::Domain;
 use super::kernel::{CubicSpline, Gaussian};
 use super::neighbours::{NeighbourLists, PairValues};
 use super::world::StepStats;
-use super::boundary::Boundary;
 use super::{Real, Vect};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -341,7 +341,10 @@ impl<const D: usize> Turbulence<D> {
 
     /// Number of vortex particles.
     pub fn vortex_count(&self) -> usize {
-        self.kind.iter().filter(|&&k| k == Kind::Vortex as u8).count()
+        self.kind
+            .iter()
+            .filter(|&&k| k == Kind::Vortex as u8)
+            .count()
     }
 
     /// Reorders with the fluid: new index k holds the particle that was at perm[k].

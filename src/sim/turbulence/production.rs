@@ -95,7 +95,10 @@ pub fn separation_points<const D: usize>(
     } else {
         (ctx.dt * u_ref / ctx.h).min(1.0)
     };
-    u_avg.par_iter_mut().zip(u_diff.par_iter()).for_each(|(m, u)| *m += (u - *m) * a);
+    u_avg
+        .par_iter_mut()
+        .zip(u_diff.par_iter())
+        .for_each(|(m, u)| *m += (u - *m) * a);
     let u_diff = &*u_avg;
     out.par_iter_mut().enumerate().for_each(|(i, sp)| {
         let n = &normals[i];
