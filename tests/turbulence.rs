@@ -635,3 +635,129 @@ fn square_stream_10_s_stable_2d() {
     assert!(field(&out, "dt") == 0.002f32 as f64);
     assert!(vmax <= 5.0, "max speed {vmax}");
 }
+
+/// A fully periodic box of still water, no gravity, no bodies: turbulence with the Biot–Savart
+/// stage only.
+const STILL_BOX: &str = "dim: 2
+fluid: {spacing: 0.01}
+time: {dt: 0.001}
+gravity: [0, 0, 0]
+tank: {min: [0, 0], max: [0.3, 0.3], periodic: [x, z]}
+fluid_blocks: [{min: [0, 0], max: [0.3, 0.3]}]
+turbulence: {production: false, diffusion: false, dissipation: false, vp_threshold: 0.5}
+";
+
+/// The particles move with U + u^v, and u^v is not accumulated into U: around one vortex
+/// particle in still water, the first step displaces the neighbours by u^v·Δt while U stays at
+/// rest (no force acts on a uniform lattice).
+#[test]
+fn fluctuating_velocity_moves_particles_but_is_not_added_to_u() {
+    let mut any = world_from("still_box", STILL_BOX, &[]);
+    let AnyWorld::D2(w) = &mut any else { panic!() };
+    let centre = fluid_node::sim::Vect::<2>::new(0.155, 0.155);
+    let k = (0..w.fluid.len())
+        .min_by(|&a, &b| {
+            let (da, db) = (
+                (w.fluid.x[a] - centre).norm(),
+                (w.fluid.x[b] - centre).norm(),
+            );
+            da.partial_cmp(&db).unwrap()
+        })
+        .unwrap();
+    let id = w.fluid.id[k];
+    w.turbulence_mut().unwrap().set_vorticity(k, &[100.0]);
+    let before: Vec<(u32, fluid_node::sim::Vect<2>)> = w
+        .fluid
+        .id
+        .iter()
+        .copied()
+        .zip(w.fluid.x.iter().copied())
+        .collect();
+    let dt = w.next_dt();
+    w.step().unwrap();
+    let t = w.turbulence().unwrap();
+    let (mut moved, mut worst, mut umax, mut uvmax) = (0, 0.0f32, 0.0f32, 0.0f32);
+    for i in 0..w.fluid.len() {
+        let x0 = before.iter().find(|b| b.0 == w.fluid.id[i]).unwrap().1;
+        let dx = w.domain.delta(&w.fluid.x[i], &x0);
+        let uv = t.fluctuating_velocity(i);
+        if uv.norm() > 0.0 {
+            moved += 1;
+        }
+        worst = worst.max((dx - (w.fluid.v[i] + uv) * dt).norm());
+        umax = umax.max(w.fluid.v[i].norm());
+        uvmax = uvmax.max(uv.norm());
+    }
+    eprintln!("{moved} particles with u^v, max |u^v| = {uvmax:e} m/s, max |U| = {umax:e} m/s, worst displacement error {worst:e} m");
+    assert!(moved >= 8 && uvmax > 0.0);
+    assert!(worst <= 1e-6 * uvmax * dt + 1e-7, "x moved by (U + u^v)Δt");
+    assert!(
+        umax <= 1e-3 * uvmax,
+        "U stays at rest: u^v is not added into it"
+    );
+    // The vortex particle itself induces nothing on itself (r_ii = 0).
+    let kk = w.fluid.id.iter().position(|&j| j == id).unwrap();
+    assert_eq!(
+        t.fluctuating_velocity(kk),
+        fluid_node::sim::Vect::<2>::zeros()
+    );
+}
+
+/// In a periodic stream a particle that crosses the seam has its ω, lifetime and kind reset;
+/// the others keep theirs.
+#[test]
+fn crossing_the_periodic_seam_resets_the_turbulence_state() {
+    let mut any = world_from(
+        "still_box",
+        &STILL_BOX.replace("max: [0.3, 0.3]}]", "max: [0.3, 0.3], velocity: [1, 0]}]"),
+        &[set("turbulence.biot_savart", "false")],
+    );
+    let AnyWorld::D2(w) = &mut any else { panic!() };
+    let n = w.fluid.len();
+    for i in 0..n {
+        let t = w.turbulence_mut().unwrap();
+        t.set_vorticity(i, &[1.0]);
+        t.set_lifetime(i, 5.0);
+    }
+    let (mut wrapped, mut kept) = (0, 0);
+    for _ in 0..20 {
+        let x0: Vec<(u32, f32)> = w
+            .fluid
+            .id
+            .iter()
+            .copied()
+            .zip(w.fluid.x.iter().map(|x| x[0]))
+            .collect();
+        let life0: Vec<(u32, f32)> = {
+            let t = w.turbulence().unwrap();
+            w.fluid
+                .id
+                .iter()
+                .copied()
+                .zip((0..n).map(|i| t.lifetime(i)))
+                .collect()
+        };
+        let dt = w.next_dt();
+        w.step().unwrap();
+        let t = w.turbulence().unwrap();
+        for i in 0..n {
+            let id = w.fluid.id[i];
+            let xa = x0.iter().find(|b| b.0 == id).unwrap().1;
+            let la = life0.iter().find(|b| b.0 == id).unwrap().1;
+            if w.fluid.x[i][0] < xa - 0.15 {
+                wrapped += 1;
+                assert_eq!(t.vorticity_scalar(i), Some(0.0), "ω reset");
+                assert_eq!(t.lifetime(i), 0.0, "lifetime reset");
+                assert_eq!(t.kind(i), 0, "kind reset");
+            } else if t.vorticity_scalar(i) != Some(0.0) {
+                kept += 1;
+                assert!(
+                    (t.lifetime(i) - (la + dt)).abs() < 1e-5,
+                    "lifetime advances"
+                );
+            }
+        }
+    }
+    eprintln!("{wrapped} crossings, {kept} particle-steps kept their ω");
+    assert!(wrapped > 0 && kept > 0);
+}
