@@ -120,12 +120,12 @@ fn stream_2d_overrides() -> Vec<(String, String)> {
     vec![set("time.dt", "0.002")]
 }
 
-/// Open (measured with the default separation_threshold 0.5): over 150 steps, of 548 SP-steps 72
-/// are on the front face and 150 on the front halves of the side faces, and 57 of 721 shed
+/// Open (measured with the default separation_threshold 0.5): over 150 steps, of 419 SP-steps 40
+/// are on the front face and 126 on the front halves of the side faces, and 39 of 650 shed
 /// particles sit next to the upstream face: PCISPH velocity jitter at the stagnation face and the
 /// outward deflection at the front corners during the impulsive start pass the test u_diff·n < 0.
 #[test]
-#[ignore = "measured: 72/548 SP-steps on the front face, 150 ahead of the centre, 57/721 sheds next to the upstream face"]
+#[ignore = "measured: 40/419 SP-steps on the front face, 126 ahead of the centre, 39/650 sheds next to the upstream face"]
 fn separation_geometry_square_2d() {
     let mut w = world_from(
         "cube_flow2d",
@@ -136,11 +136,11 @@ fn separation_geometry_square_2d() {
     pool(2).install(|| check_separation(w, 150, "square 2D"));
 }
 
-/// Open (measured with the default separation_threshold 0.5): over 60 steps none of 1048
-/// SP-steps is on the front face, but 87 are on the front halves of the side faces (the front
-/// corners' outward deflection), and 36 of 2850 shed particles sit next to the upstream face.
+/// Open (measured with the default separation_threshold 0.5): over 60 steps none of 1019
+/// SP-steps is on the front face, but 52 are on the front halves of the side faces (the front
+/// corners' outward deflection), and 48 of 2578 shed particles sit next to the upstream face.
 #[test]
-#[ignore = "measured: 0/1048 SP-steps on the front face but 87 ahead of the centre; 36/2850 sheds next to the upstream face"]
+#[ignore = "measured: 0/1019 SP-steps on the front face but 52 ahead of the centre; 48/2578 sheds next to the upstream face"]
 fn separation_geometry_cube_3d() {
     let (yaml, ov) = stream_3d_overrides();
     let mut w = world_from("cube_flow3d", &yaml, &ov);
@@ -515,10 +515,10 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
     f
 }
 
-/// Open: measured wake_fraction 0.880 at 0.3 s (goal 0.95); the 3D cube passes (0.983). The
+/// Open: measured wake_fraction 0.888 at 0.3 s (goal 0.95); the 3D cube passes (0.987). The
 /// square's front corners shed into the boundary layer of the side faces' front halves.
 #[test]
-#[ignore = "measured wake_fraction 0.880 < 0.95 (2D square, 1 m/s, 0.3 s); 3D passes at 0.983"]
+#[ignore = "measured wake_fraction 0.888 < 0.95 (2D square, 1 m/s, 0.3 s); 3D passes at 0.987"]
 fn wake_is_behind_not_ahead_2d() {
     let mut any = world_from(
         "cube_flow2d",
