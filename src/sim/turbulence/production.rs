@@ -12,7 +12,11 @@
 //!   RMS of |u_diff| over the wetted body particles and ε = `separation_threshold`. PCISPH
 //!   particle velocities at a stagnation face jitter by about 10% of the stream (measured on the
 //!   1 m/s square: fluid next to the front face moving upstream at 0.05-0.1 m/s from step to
-//!   step), and with ε = 0 that jitter alone makes front-face SPs. ε = 0 is the paper's test.
+//!   step), and with ε = 0 that jitter alone makes front-face SPs. For the same reason u_diff is
+//!   smoothed in time, an exponential average over τ = h/U_ref (the time the flow takes to cross
+//!   one support radius). ε = 0 is the paper's sign test, on the smoothed u_diff. Measured on
+//!   the 1 m/s square and cube after 3 body lengths, wake_fraction 0.866 / 0.935 at ε = 0.2,
+//!   0.880 / 0.983 at ε = 0.5 (the default), 0.926 / 1.000 at ε = 0.7.
 //! - A BLFP j next to an SP i with x_ji·u_ji > 0 is shed: ω_j = γ (u_ji_tan × n_i) (eq. 10),
 //!   u_ji_tan the part of u_j − u_i tangent to the surface. With several such SPs, the W-weighted
 //!   mean. Assigned, not accumulated; the shedding resets the particle's lifetime.
@@ -56,9 +60,10 @@ pub fn solid_normals<const D: usize>(ctx: &StepContext<D>, out: &mut Vec<Vect<D>
     });
 }
 
-/// SP flags of the body particles: u_diff_i·n_i < −ε U_ref, with U_ref the RMS of |u_diff| over
-/// the body particles that have fluid neighbours and ε = `separation_threshold` (0: the paper's
-/// u_diff·n < 0). `u_diff` is scratch, one per body particle.
+/// SP flags of the body particles: ū_diff_i·n_i < −ε U_ref, with U_ref the RMS of |u_diff| over
+/// the body particles that have fluid neighbours, ε = `separation_threshold` (0: the paper's
+/// u_diff·n < 0) and ū_diff the exponential time average of u_diff over τ = h/U_ref (kept in
+/// `u_avg` between steps). `u_diff` is scratch; both hold one value per body particle.
 pub fn separation_points<const D: usize>(
     ctx: &StepContext<D>,
     normals: &[Vect<D>],
