@@ -15,8 +15,9 @@
 //!   step), and with ε = 0 that jitter alone makes front-face SPs. For the same reason u_diff is
 //!   smoothed in time, an exponential average over τ = h/U_ref (the time the flow takes to cross
 //!   one support radius). ε = 0 is the paper's sign test, on the smoothed u_diff. Measured on
-//!   the 1 m/s square and cube after 3 body lengths, wake_fraction 0.866 / 0.935 at ε = 0.2,
-//!   0.880 / 0.983 at ε = 0.5 (the default), 0.926 / 1.000 at ε = 0.7.
+//!   the 1 m/s square and cube after 3 body lengths (scenes without XSPH), wake_fraction
+//!   0.866 / 0.935 at ε = 0.2, 0.880 / 0.983 at ε = 0.5 (the default), 0.926 / 1.000 at ε = 0.7;
+//!   with the cube_flow scenes' XSPH 0.1 and ε = 0.5, 0.888 / 0.987.
 //! - A BLFP j next to an SP i with x_ji·u_ji > 0 is shed: ω_j = γ (u_ji_tan × n_i) (eq. 10),
 //!   u_ji_tan the part of u_j − u_i tangent to the surface. With several such SPs, the W-weighted
 //!   mean. Assigned, not accumulated; the shedding resets the particle's lifetime.
