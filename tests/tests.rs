@@ -9,4 +9,5 @@ mod node_dds;
 mod node_inputs;
 mod node_services;
 mod robot;
+mod turbulence;
 mod util;

@@ -15,6 +15,7 @@ pub mod rig;
 pub mod sampling;
 pub mod shape_matching;
 pub mod timestep;
+pub mod turbulence;
 pub mod viscosity;
 pub mod world;
 
