@@ -44,3 +44,6 @@ bodies:
     joints: {shoulder: 2.1708, elbow: -0.5}
     joint_motion:
       shoulder: {amplitude: 0.6, frequency: 0.5, phase: -1.5708}
+# Solid-induced turbulence (paper Sec. IV) behind the arm, with the defaults of README "Turbulence".
+turbulence:
+  enabled: true

@@ -638,16 +638,27 @@ fn publish_step<const D: usize>(
         let k = s.cloud_decimation.max(1);
         let f = &w.fluid;
         let n = f.len().div_ceil(k);
+        let turb = w.turbulence();
         cloud::fill(fluid_cloud, header.clone(), n, |i| {
             let j = i * k;
             let p = from_sim::<D>(&f.x[j]);
+            // The instantaneous velocity U + u^v, and the turbulence fields when it is on.
+            let (speed, vorticity, lifetime, kind) = match turb {
+                Some(t) => (
+                    (f.v[j] + t.fluctuating_velocity(j)).norm(),
+                    t.vorticity_magnitude(j),
+                    t.lifetime(j),
+                    t.kind(j) as u32,
+                ),
+                None => (f.v[j].norm(), 0.0, 0.0, KIND_FLUID),
+            };
             CloudPoint {
                 position: [p.x as f32, p.y as f32, p.z as f32],
-                speed: f.v[j].norm(),
-                vorticity: 0.0,
+                speed,
+                vorticity,
                 density: f.density[j],
-                lifetime: 0.0,
-                kind: KIND_FLUID,
+                lifetime,
+                kind,
             }
         });
         let _ = bridge.points.publish(fluid_cloud.clone());
