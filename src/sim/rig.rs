@@ -282,50 +282,52 @@ impl Rig {
         self.q = q;
     }
 
-    /// The speed the commands ask for: each target's distance over the time left to reach it.
+    /// The speed the commands ask for: each active segment's distance over its span (one step for
+    /// a target due at once), fastest link origin. A segment is active from its first step until
+    /// its span has passed; a target due at once is active for one step only.
     fn requested(&self, t: f64, dt: f64, speed_limit: f64) -> DriveReport {
-        let left = |start: f64, span: f64| (start + span - t).max(dt);
+        let active =
+            |start: f64, span: f64| t + 1e-12 >= start && (t < start + span || t <= start + 1e-12);
         let mut out = DriveReport::default();
-        let now = self.link_poses();
-        if let Some(s) = &self.base_cmd {
-            let q = &self.q;
-            let target: Vec<Isometry3<f64>> = (self.fk)(q).iter().map(|p| s.to * p).collect();
-            let d = now
+        let origins = |base: &Isometry3<f64>, q: &JointPositions| -> Vec<Vector3<f64>> {
+            let mut v: Vec<Vector3<f64>> = (self.fk)(q)
                 .iter()
-                .zip(&target)
-                .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
-                .fold(
-                    (s.to.translation.vector - self.base.translation.vector).norm(),
-                    f64::max,
-                );
-            out.requested_speed = d / left(s.start, s.span);
+                .map(|p| (base * p).translation.vector)
+                .collect();
+            v.push(base.translation.vector);
+            v
+        };
+        let spread = |a: &[Vector3<f64>], b: &[Vector3<f64>]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (y - x).norm())
+                .fold(0.0, f64::max)
+        };
+        if let Some(s) = self.base_cmd.as_ref().filter(|s| active(s.start, s.span)) {
+            let d = spread(&origins(&s.from, &self.q), &origins(&s.to, &self.q));
+            out.requested_speed = d / s.span.max(dt);
             out.by_pose = true;
         }
-        if !self.joint_cmd.is_empty() {
-            let mut q = self.q.clone();
-            let mut time_left = f64::INFINITY;
-            for (j, s) in &self.joint_cmd {
-                q.insert(j.clone(), s.to);
-                time_left = time_left.min(left(s.start, s.span));
-            }
-            let target: Vec<Isometry3<f64>> = (self.fk)(&q).iter().map(|p| self.base * p).collect();
-            let d = now
-                .iter()
-                .zip(&target)
-                .map(|(a, b)| (b.translation.vector - a.translation.vector).norm())
-                .fold(0.0, f64::max);
-            let v = d / time_left;
+        let mut from = self.q.clone();
+        let mut to = self.q.clone();
+        let mut span = f64::INFINITY;
+        for (j, s) in self
+            .joint_cmd
+            .iter()
+            .filter(|(_, s)| active(s.start, s.span))
+        {
+            from.insert(j.clone(), s.from);
+            to.insert(j.clone(), s.to);
+            span = span.min(s.span.max(dt));
+        }
+        if span.is_finite() {
+            let v = spread(&origins(&self.base, &from), &origins(&self.base, &to)) / span;
             if v > out.requested_speed {
                 out.requested_speed = v;
                 out.by_pose = false;
             }
         }
-        // Only a move that is still far from done counts as a jump (a target being tracked in
-        // its last millimetres always "asks" for more than the filter gives).
-        out.clamped = speed_limit > 0.0 && out.requested_speed > speed_limit && {
-            let d = out.requested_speed * dt;
-            d > 1e-3
-        };
+        out.clamped = speed_limit > 0.0 && out.requested_speed > speed_limit;
         out
     }
 

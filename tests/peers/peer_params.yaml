@@ -1,5 +1,5 @@
-# Parameters of the node under the interop test (tests/node_dds.rs): run until stopped, paced to
-# the wall clock, gentle pose commands.
+# Parameters of the node under the interop test (tests/node_dds.rs): run until stopped, as fast as
+# possible (the peer waits on /clock, in simulated time), gentle pose commands.
 /**:
   ros__parameters:
     duration: 0.0
