@@ -3,7 +3,7 @@
 fluid_node is a cargo binary, not an ament package, so it runs as an ExecuteProcess with the
 `--ros-args` that launch_ros's Node would generate: a params file and remaps. Arguments:
   binary:=<path>  (default: target/release/fluid_node next to this directory)
-  params:=<file>  (default: config/fluid_node_params.yaml)
+  params:=<file>  (default: launch_scripts/fluid_node_params.yaml)
 Set the scene in the params file (`scene: path/to/scene.yaml`); without one the node runs its
 embedded default scene.
 """
@@ -21,7 +21,7 @@ def generate_launch_description():
     params = LaunchConfiguration("params")
     return LaunchDescription([
         DeclareLaunchArgument("binary", default_value=os.path.join(ROOT, "target", "release", "fluid_node")),
-        DeclareLaunchArgument("params", default_value=os.path.join(ROOT, "config", "fluid_node_params.yaml")),
+        DeclareLaunchArgument("params", default_value=os.path.join(ROOT, "launch_scripts", "fluid_node_params.yaml")),
         ExecuteProcess(
             cmd=[
                 binary, "--ros-args",

@@ -4,6 +4,6 @@
 <launch>
   <arg name="root" default="$(dirname)/.."/>
   <arg name="binary" default="$(var root)/target/release/fluid_node"/>
-  <arg name="params" default="$(var root)/config/fluid_node_params.yaml"/>
+  <arg name="params" default="$(var root)/launch_scripts/fluid_node_params.yaml"/>
   <executable cmd="$(var binary) --ros-args --params-file $(var params) -r /fluid_node/points:=/fluid/points -r /fluid_node/solid_points:=/fluid/solid_points" output="screen"/>
 </launch>

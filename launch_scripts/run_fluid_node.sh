@@ -11,7 +11,7 @@ if [ ! -x "$bin" ]; then
   (cd "$root" && cargo build --release --bin fluid_node)
 fi
 exec "$bin" --ros-args \
-  --params-file "$root/config/fluid_node_params.yaml" \
+  --params-file "$root/launch_scripts/fluid_node_params.yaml" \
   -r /fluid_node/points:=/fluid/points \
   -r /fluid_node/solid_points:=/fluid/solid_points \
   "$@"
