@@ -165,12 +165,6 @@ pub fn build_bodies<const D: usize>(
         let twice = uses[&paths[i]] > 1;
         let base = iso(&b.pose.xyz, &b.pose.rpy);
         let q0 = b.joints.clone();
-        // Links start where the joint motion puts them at t = 0 (a phase may offset it).
-        let mut q_start = q0.clone();
-        for (j, m) in &b.joint_motion {
-            *q_start.entry(j.clone()).or_insert(0.0) += m.amplitude * m.phase.sin();
-        }
-        let poses0 = robot.link_poses(&q_start);
         let moving = !b.joint_motion.is_empty();
         let (lin, ang) = (vec3(&b.velocity), vec3(&b.angular_velocity));
         let twist = lin != Vector3::zeros() || ang != Vector3::zeros();
@@ -181,6 +175,24 @@ pub fn build_bodies<const D: usize>(
                 ros_name(l)
             }
         };
+        // The scene's motion of this robot: base pose and joint positions at time t.
+        let script: Script = {
+            let (motion, q0) = (b.joint_motion.clone(), q0.clone());
+            Arc::new(move |t: f64| {
+                let mut q = q0.clone();
+                for (j, m) in &motion {
+                    *q.entry(j.clone()).or_insert(0.0) += m.amplitude
+                        * (2.0 * std::f64::consts::PI * m.frequency * t + m.phase).sin();
+                }
+                let root = Isometry3::from_parts(
+                    Translation3::from(base.translation.vector + lin * t),
+                    UnitQuaternion::from_scaled_axis(ang * t) * base.rotation,
+                );
+                (root, q)
+            })
+        };
+        // Links start where the joint motion puts them at t = 0 (a phase may offset it).
+        let poses0 = robot.link_poses(&script(0.0).1);
         let mut rig_links: Vec<(String, Option<usize>)> = robot
             .links
             .iter()
@@ -248,17 +260,9 @@ pub fn build_bodies<const D: usize>(
                     angular: ang,
                 }
             } else {
-                let (robot, motion, q0) = (robot.clone(), b.joint_motion.clone(), q0.clone());
+                let (robot, script) = (robot.clone(), Arc::clone(&script));
                 Drive::Trajectory(Arc::new(move |t: f64| {
-                    let mut q = q0.clone();
-                    for (j, m) in &motion {
-                        *q.entry(j.clone()).or_insert(0.0) += m.amplitude
-                            * (2.0 * std::f64::consts::PI * m.frequency * t + m.phase).sin();
-                    }
-                    let root = Isometry3::from_parts(
-                        Translation3::from(base.translation.vector + lin * t),
-                        UnitQuaternion::from_scaled_axis(ang * t) * base.rotation,
-                    );
+                    let (root, q) = script(t);
                     root * robot.link_poses(&q)[li]
                 }))
             };
@@ -356,22 +360,9 @@ pub fn build_bodies<const D: usize>(
             out.bodies.list.push(body);
         }
         // The chain that poses this robot's links from a base pose and joint positions, for
-        // commands from outside; the scene's script is the same motion the drives above follow.
+        // commands from outside; the script is the one the link drives above follow.
         let fk_robot = robot.clone();
         let fk: ForwardKinematics = Arc::new(move |q: &JointPositions| fk_robot.link_poses(q));
-        let (motion, q0) = (b.joint_motion.clone(), q0.clone());
-        let script: Script = Arc::new(move |t: f64| {
-            let mut q = q0.clone();
-            for (j, m) in &motion {
-                *q.entry(j.clone()).or_insert(0.0) +=
-                    m.amplitude * (2.0 * std::f64::consts::PI * m.frequency * t + m.phase).sin();
-            }
-            let root = Isometry3::from_parts(
-                Translation3::from(base.translation.vector + lin * t),
-                UnitQuaternion::from_scaled_axis(ang * t) * base.rotation,
-            );
-            (root, q)
-        });
         out.bodies.rigs.push(Rig::new(
             b.name.clone(),
             link_name(&robot.links[robot.root].name),
