@@ -51,7 +51,7 @@ fn node_services_parameters_over_dds() {
 
 /// ~/pause and ~/reset over DDS.
 #[test]
-#[ignore = "fails: with a ros2-client 0.12.1 peer the node's ~/pause server receives a request the peer never sent (decoded as data = true) soon after the peer's first service calls, and the simulation pauses; not yet tried with an rclcpp client; open in issue 5"]
+#[ignore = "fails: soon after a ros2-client 0.12.1 peer's first parameter-service calls, the node's ~/pause server receives a request the peer never sent on ~/pause (sequence number 1 from another of the peer's request writers, decoded as data = true) and the run pauses; not yet tried with an rclcpp client; open in issue 5"]
 fn node_services_pause_and_reset() {
     run_in_namespace("node_services::node_services_pause_and_reset", true);
 }
