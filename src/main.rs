@@ -5,7 +5,9 @@
 use anyhow::{bail, Context};
 use fluid_node::ros::bridge::{to_ros, BridgeOptions, Discovery};
 use fluid_node::ros::names::NodeIdentity;
-use fluid_node::ros::node::RunSettings;
+use fluid_node::bag::Provenance;
+use fluid_node::ros::node::{RunIo, RunSettings};
+use fluid_node::ros::record::Recorder;
 use fluid_node::ros::{Invocation, NodeConfig, Reliability};
 use fluid_node::scene::{build, embedded, Scene};
 use fluid_node::with_world;
@@ -28,7 +30,7 @@ fn run() -> anyhow::Result<()> {
             print!("{}", fluid_node::ros::help_text());
             return Ok(());
         }
-        Invocation::Bag(_) => bail!("'fluid_node bag' is not implemented yet"),
+        Invocation::Bag(a) => return bag_command(&a),
         Invocation::Render(_) => bail!("'fluid_node render' is not implemented yet"),
     };
     if args.use_sim_time {
@@ -77,6 +79,36 @@ fn run() -> anyhow::Result<()> {
             .is_none_or(|l| l <= fluid_node::ros::LogLevel::Info),
     };
     let mut world = build(&scene, &file)?;
+    // The bag directory is made before the node joins the DDS graph: a bad path fails fast.
+    let recorder = if args.record.enabled {
+        let dir = std::path::PathBuf::from(&args.record.path);
+        let mut parameters: Vec<(String, String)> = args
+            .parameters()
+            .into_iter()
+            .map(|p| (p.name, p.value.to_string()))
+            .collect();
+        parameters.extend(args.scene_overrides.iter().cloned());
+        let provenance = Provenance {
+            scene_file: file.clone(),
+            scene_yaml: text.clone(),
+            parameters,
+            command_line: std::env::args().collect(),
+        };
+        let r = Recorder::create(&dir, args.record.max_bytes, &args.record.topics, &provenance)
+            .with_context(|| format!("record.path {}", dir.display()))?;
+        eprintln!("fluid_node: recording to {}", dir.display());
+        Some(r)
+    } else {
+        None
+    };
+    let io = RunIo {
+        recorder,
+        replay: args
+            .replay
+            .bag
+            .as_ref()
+            .map(|b| (std::path::PathBuf::from(b), args.replay.offset)),
+    };
     // SIGINT and SIGTERM end the run between steps: outputs are finished, exit code 0.
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -100,7 +132,7 @@ fn run() -> anyhow::Result<()> {
             eprintln!("fluid_node: removed {} fluid particles spawned inside walls and bodies", w.removed_at_spawn);
         }
         let options = bridge_options(w, discovery.clone(), &args);
-        fluid_node::ros::node::run(&mut **w, &scene, &file, &mut settings, &options, Arc::clone(&stop))?
+        fluid_node::ros::node::run(&mut **w, &scene, &file, &mut settings, &options, io, Arc::clone(&stop))?
     });
     let n = summary.steps.max(1) as f64;
     println!(
@@ -114,6 +146,21 @@ fn run() -> anyhow::Result<()> {
     );
     for (link, f, t) in &summary.peak_wrench {
         println!("peak wrench on {link}: |F| {f:.3} N, |τ| {t:.4} N·m");
+    }
+    if let Some(bag) = &summary.bag {
+        let counts: Vec<String> = bag.counts.iter().map(|(t, n)| format!("{t} {n}")).collect();
+        match &bag.finished {
+            Ok(n) => println!(
+                "bag {}: {n} messages ({})",
+                bag.dir.display(),
+                counts.join(", ")
+            ),
+            Err(e) => eprintln!(
+                "fluid_node: warning: bag {} could not be finished: {e}; `fluid_node bag recover {}` rewrites what was written",
+                bag.dir.display(),
+                bag.dir.display()
+            ),
+        }
     }
     if summary.stopped_by_signal {
         eprintln!("fluid_node: stopped by signal");
@@ -167,5 +214,40 @@ fn bridge_options<const D: usize>(
             .filter(|b| b.kind == BodyKind::Dynamic)
             .map(|b| b.name.clone())
             .collect(),
+    }
+}
+
+/// `fluid_node bag info <path>` and `fluid_node bag recover <dir>`.
+fn bag_command(argv: &[String]) -> anyhow::Result<()> {
+    #[derive(clap::Parser)]
+    #[command(name = "fluid_node bag", about = "Inspect and repair the node's rosbag2 (MCAP) bags")]
+    enum BagCommand {
+        /// Topics, types, counts, duration, and the scene and parameters that made the bag.
+        Info {
+            /// A rosbag2 directory or a bare .mcap file.
+            path: std::path::PathBuf,
+        },
+        /// Rewrites the intact chunks of a killed recording into a valid bag, in place.
+        Recover {
+            /// The rosbag2 directory the node was recording to.
+            dir: std::path::PathBuf,
+        },
+    }
+    use clap::Parser;
+    let words = std::iter::once("fluid_node bag".to_string()).chain(argv.iter().cloned());
+    match BagCommand::try_parse_from(words) {
+        Ok(BagCommand::Info { path }) => {
+            print!("{}", fluid_node::bag::info(&path)?);
+            Ok(())
+        }
+        Ok(BagCommand::Recover { dir }) => {
+            print!("{}", fluid_node::bag::recover(&dir)?);
+            Ok(())
+        }
+        Err(e) if !e.use_stderr() => {
+            print!("{e}");
+            Ok(())
+        }
+        Err(e) => bail!("{e}"),
     }
 }

@@ -8,54 +8,24 @@
 //! allowed, or the peer's Python is missing, the test skips with a message, unless
 //! FLUID_NODE_REQUIRE_PEERS=1 (set by .ci/run), where a skip is a failure.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use fluid_node::ros::msgs::{from_cdr, JointState, PoseStamped};
 use std::process::Command;
 
-fn require_peers() -> bool {
-    std::env::var("FLUID_NODE_REQUIRE_PEERS").is_ok_and(|v| v == "1")
-}
-
-fn skip(why: &str) {
-    assert!(!require_peers(), "FLUID_NODE_REQUIRE_PEERS=1 but {why}");
-    eprintln!("skipping the DDS interop test: {why}");
-}
-
-/// The Python with `cyclonedds`: FLUID_NODE_PYTHON, else the venv .ci/run makes.
-fn peer_python() -> Option<PathBuf> {
-    let p = std::env::var_os("FLUID_NODE_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("target/peers-venv/bin/python")
-        });
-    let ok = Command::new(&p)
-        .args(["-c", "import cyclonedds.domain"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(p)
-}
-
-/// `unshare` flags that give a private network namespace here.
-fn namespace_flags() -> Option<&'static str> {
-    ["-n", "-rn"].into_iter().find(|f| {
-        Command::new("unshare")
-            .args([f, "true"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
-}
+use crate::netns::{namespace_flags, peer_python, skip};
 
 const SCRIPT: &str = r#"
 set -u
 ip link set lo up
-node="$1"; py="$2"; dir="$3"; log="$4"
+node="$1"; py="$2"; dir="$3"; log="$4"; bags="$5"
 export CYCLONEDDS_URI="file://$dir/cyclonedds-loopback.xml"
 unset ROS_LOCALHOST_ONLY ROS_AUTOMATIC_DISCOVERY_RANGE ROS_DOMAIN_ID
-"$node" --ros-args --params-file "$dir/peer_params.yaml" 2> "$log.int" &
+"$node" --ros-args --params-file "$dir/peer_params.yaml" -p record.path:="$bags/int" 2> "$log.int" &
 pid=$!
 timeout 150 "$py" "$dir/ros_peer.py"; echo "peer_exit=$?"
 s=$(date +%s%N); kill -INT $pid; wait $pid; echo "sigint_exit=$?"; e=$(date +%s%N)
 echo "sigint_ms=$(( (e - s) / 1000000 ))"
-"$node" --ros-args --params-file "$dir/peer_params.yaml" 2> "$log.term" &
+"$node" --ros-args --params-file "$dir/peer_params.yaml" -p record.path:="$bags/term" 2> "$log.term" &
 pid=$!
 sleep 4
 s=$(date +%s%N); kill -TERM $pid; wait $pid; echo "sigterm_exit=$?"; e=$(date +%s%N)
@@ -71,7 +41,7 @@ fn value(out: &str, key: &str) -> i64 {
 
 #[test]
 fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
-    let Some(python) = peer_python() else {
+    let Some(python) = peer_python("cyclonedds.domain") else {
         return skip("no Python with cyclonedds (run .ci/run, or set FLUID_NODE_PYTHON)");
     };
     let Some(flags) = namespace_flags() else {
@@ -79,12 +49,14 @@ fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
     };
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/peers");
     let log = std::env::temp_dir().join(format!("fluid_node_dds_{}", std::process::id()));
+    let bags = crate::netns::scratch("dds_bags");
     let out = Command::new("unshare")
         .args([flags, "bash", "-c", SCRIPT, "bash"])
         .arg(env!("CARGO_BIN_EXE_fluid_node"))
         .arg(&python)
         .arg(&dir)
         .arg(&log)
+        .arg(&bags)
         .output()
         .expect("run unshare");
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
@@ -126,4 +98,27 @@ fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
     );
     assert!(value(&stdout, "sigterm_ms") < 2000, "SIGTERM took too long");
     assert!(term_log.contains("stopped by signal"), "{term_log}");
+    // The bags of both runs are complete, and the first holds every input the peer sent,
+    // rejected ones included (issue 6 item 1).
+    let int = fluid_node::bag::read_messages(&bags.join("int")).expect("SIGINT bag reads");
+    fluid_node::bag::read_messages(&bags.join("term")).expect("SIGTERM bag reads");
+    assert!(bags.join("int/metadata.yaml").is_file() && bags.join("term/metadata.yaml").is_file());
+    let joints: Vec<JointState> = int
+        .iter()
+        .filter(|m| m.topic == "/joint_states")
+        .map(|m| from_cdr(&m.data).expect("a JointState"))
+        .collect();
+    assert!(
+        joints.iter().any(|j| j.name.iter().any(|n| n == "no_such_joint")),
+        "the rejected joint state is recorded"
+    );
+    assert!(joints.iter().any(|j| j.header.stamp.sec == 99), "the out-of-order one too");
+    let poses: Vec<PoseStamped> = int
+        .iter()
+        .filter(|m| m.topic == "/fluid_node/base/pose")
+        .map(|m| from_cdr(&m.data).expect("a PoseStamped"))
+        .collect();
+    assert!(poses.iter().any(|p| p.header.frame_id == "map"));
+    assert!(poses.iter().any(|p| p.pose.position.x.is_nan()));
+    let _ = std::fs::remove_dir_all(&bags);
 }

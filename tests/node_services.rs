@@ -1,6 +1,6 @@
 //! The node's parameter services (`ros2 param list/get/set`) and its `~/pause` and `~/reset`
 //! services, called over DDS by a ros2-client node in this test, inside a private network
-//! namespace (the test re-executes itself under `unshare`; see node_dds.rs for the rules).
+//! namespace (the test re-executes itself under `unshare`: tests/netns.rs).
 
 use fluid_node::ros::msgs::{SetBoolRequest, TriggerRequest, TriggerResponse, WrenchStamped};
 use ros2_client::dds::{Client, Context, Node, ServiceMapping};
@@ -16,8 +16,6 @@ use ros2_client::{
 use smol::future::FutureExt;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const IN_NETNS: &str = "FLUID_NODE_TEST_IN_NETNS";
 
 fn qos() -> QosProfile {
     QosProfile::publisher_default()
@@ -57,54 +55,9 @@ fn node_services_pause_and_reset() {
 }
 
 fn run_in_namespace(name: &str, pause_reset: bool) {
-    if std::env::var_os(IN_NETNS).is_none() {
-        let flags = ["-n", "-rn"].into_iter().find(|f| {
-            Command::new("unshare")
-                .args([f, "true"])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
-        let Some(flags) = flags else {
-            assert!(
-                std::env::var("FLUID_NODE_REQUIRE_PEERS").as_deref() != Ok("1"),
-                "FLUID_NODE_REQUIRE_PEERS=1 but no private network namespace is allowed"
-            );
-            eprintln!("skipping: neither `unshare -n` nor `unshare -rn` is allowed here");
-            return;
-        };
-        let exe = std::env::current_exe().unwrap();
-        let status = Command::new("unshare")
-            .args([
-                flags,
-                "bash",
-                "-c",
-                "ip link set lo up && exec \"$@\"",
-                "bash",
-            ])
-            .arg(exe)
-            .args([
-                name,
-                "--exact",
-                "--include-ignored",
-                "--nocapture",
-                "--test-threads=1",
-            ])
-            .env(IN_NETNS, "1")
-            .env(
-                "FLUID_NODE_TEST_PAUSE_RESET",
-                if pause_reset { "1" } else { "" },
-            )
-            .status()
-            .unwrap();
-        assert!(status.success(), "the test inside the namespace failed");
+    let flag = if pause_reset { "1" } else { "" };
+    if !crate::netns::enter(name, &[("FLUID_NODE_TEST_PAUSE_RESET", flag)]) {
         return;
-    }
-    for v in [
-        "ROS_DOMAIN_ID",
-        "ROS_LOCALHOST_ONLY",
-        "ROS_AUTOMATIC_DISCOVERY_RANGE",
-    ] {
-        std::env::remove_var(v);
     }
     let mut child = Command::new(env!("CARGO_BIN_EXE_fluid_node"))
         .args([
@@ -113,6 +66,8 @@ fn run_in_namespace(name: &str, pause_reset: bool) {
             "duration:=0.0",
             "-p",
             "real_time_factor:=0.0",
+            "-p",
+            "record.enabled:=false",
         ])
         .stdout(Stdio::null())
         .spawn()

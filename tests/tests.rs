@@ -4,7 +4,9 @@
 
 mod bodies;
 mod fluid_core;
+mod netns;
 mod node_args;
+mod node_bag;
 mod node_dds;
 mod node_inputs;
 mod node_services;

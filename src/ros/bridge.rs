@@ -5,6 +5,7 @@
 
 use super::msgs::*;
 use super::names::{split, NodeIdentity, Remap};
+use super::record::RecTopic;
 use anyhow::{anyhow, Context as _};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::dds::{Context, Node, Publisher, Server, ServiceMapping, Subscription};
@@ -70,8 +71,22 @@ pub struct BridgeOptions {
     pub wrench_cmd_links: Vec<String>,
 }
 
+/// The resolved names (remaps applied) of the node's fixed topics.
+#[derive(Clone, Debug, Default)]
+pub struct TopicNames {
+    pub clock: String,
+    pub points: String,
+    pub solid_points: String,
+    pub tf: String,
+    pub tf_static: String,
+    pub robot_description: String,
+}
+
 pub struct Bridge {
     pub node: Node,
+    pub names: TopicNames,
+    /// Every topic the node publishes or reads, with its type and offered QoS, for the recorder.
+    pub topics: Vec<RecTopic>,
     pub clock: Publisher<Clock>,
     pub points: Publisher<PointCloud2>,
     pub solid_points: Publisher<PointCloud2>,
@@ -209,6 +224,31 @@ impl Bridge {
             node.create_subscription(&t, Some(qos))
                 .map_err(|e| anyhow!("subscription {topic}: {e:?}"))
         }
+        let mut topics: Vec<RecTopic> = Vec::new();
+        let mut reg = |topic: &str, pkg: &str, ty: &str, reliable: bool, latched: bool, depth| {
+            topics.push(RecTopic {
+                name: topic.to_string(),
+                type_name: format!("{pkg}/msg/{ty}"),
+                reliable,
+                transient_local: latched,
+                depth,
+            });
+        };
+        let names = TopicNames {
+            clock: resolve("/clock"),
+            points: resolve("~/points"),
+            solid_points: resolve("~/solid_points"),
+            tf: resolve("/tf"),
+            tf_static: resolve("/tf_static"),
+            robot_description: resolve("/robot_description"),
+        };
+        reg(&names.clock, "rosgraph_msgs", "Clock", true, false, 10);
+        for t in [&names.points, &names.solid_points] {
+            reg(t, "sensor_msgs", "PointCloud2", o.points_reliable, false, o.points_depth);
+        }
+        reg(&names.tf, "tf2_msgs", "TFMessage", true, false, 100);
+        reg(&names.tf_static, "tf2_msgs", "TFMessage", true, true, 1);
+        reg(&names.robot_description, "std_msgs", "String", true, true, 1);
         let points_qos = if o.points_reliable {
             reliable(o.points_depth)
         } else {
@@ -216,42 +256,42 @@ impl Bridge {
         };
         let clock = publisher(
             &mut node,
-            &resolve("/clock"),
+            &names.clock,
             "rosgraph_msgs",
             "Clock",
             reliable(10),
         )?;
         let points = publisher(
             &mut node,
-            &resolve("~/points"),
+            &names.points,
             "sensor_msgs",
             "PointCloud2",
             points_qos.clone(),
         )?;
         let solid_points = publisher(
             &mut node,
-            &resolve("~/solid_points"),
+            &names.solid_points,
             "sensor_msgs",
             "PointCloud2",
             points_qos,
         )?;
         let tf = publisher(
             &mut node,
-            &resolve("/tf"),
+            &names.tf,
             "tf2_msgs",
             "TFMessage",
             reliable(100),
         )?;
         let tf_static = publisher(
             &mut node,
-            &resolve("/tf_static"),
+            &names.tf_static,
             "tf2_msgs",
             "TFMessage",
             latched(),
         )?;
         let robot_description = publisher(
             &mut node,
-            &resolve("/robot_description"),
+            &names.robot_description,
             "std_msgs",
             "String",
             latched(),
@@ -259,6 +299,7 @@ impl Bridge {
         let mut wrenches = Vec::new();
         for l in &o.wrench_links {
             let topic = resolve(&format!("~/{l}/wrench"));
+            reg(&topic, "geometry_msgs", "WrenchStamped", true, false, 10);
             let p = publisher(
                 &mut node,
                 &topic,
@@ -270,6 +311,8 @@ impl Bridge {
         }
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
+        // Inputs are recorded as received; a bag replays them reliably.
+        reg(&js_topic, "sensor_msgs", "JointState", true, false, 50);
         let joint_states = (
             js_topic.clone(),
             subscription(
@@ -283,6 +326,7 @@ impl Bridge {
         let mut poses = Vec::new();
         for l in &o.pose_links {
             let topic = resolve(&format!("~/{l}/pose"));
+            reg(&topic, "geometry_msgs", "PoseStamped", true, false, 50);
             let s = subscription(
                 &mut node,
                 &topic,
@@ -295,6 +339,7 @@ impl Bridge {
         let mut wrench_cmds = Vec::new();
         for l in &o.wrench_cmd_links {
             let topic = resolve(&format!("~/{l}/wrench_cmd"));
+            reg(&topic, "geometry_msgs", "WrenchStamped", true, false, 50);
             let s = subscription(
                 &mut node,
                 &topic,
@@ -334,6 +379,8 @@ impl Bridge {
             .context("starting the ROS 2 spinner thread")?;
         Ok(Bridge {
             node,
+            names,
+            topics,
             clock,
             points,
             solid_points,

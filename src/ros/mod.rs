@@ -15,6 +15,8 @@ pub mod names;
 pub mod node;
 pub mod param_table;
 pub mod params;
+pub mod record;
+pub mod replay;
 
 pub use args::{parse_command_line, ArgsError, Command, LogLevel, Remap, RosArgs};
 pub use param_table::{

@@ -7,14 +7,19 @@ use super::inputs::{
     check_frame, finite_vector, pose_to_isometry, RateLimitedLog, Reject, StampOrder,
 };
 use super::msgs::*;
+use super::record::Recorder;
+use super::replay::{Input, InputTopics, Replay};
 use crate::scene::{build_dim, Scene};
 use crate::sim::bodies::{from_sim, BodyKind, Drive};
 use crate::sim::world::World;
 use anyhow::anyhow;
 use nalgebra::{Isometry3, Vector3};
+use ros2_client::dds::Publisher;
 use ros2_client::ParameterValue;
+use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -92,6 +97,24 @@ pub struct Summary {
     /// Time spent building and publishing messages, s.
     pub publish_time: f64,
     pub stopped_by_signal: bool,
+    /// The recorded bag: its directory, messages per topic as written, and whether it finished
+    /// cleanly (else the error).
+    pub bag: Option<BagReport>,
+}
+
+#[derive(Clone, Debug)]
+pub struct BagReport {
+    pub dir: PathBuf,
+    pub counts: BTreeMap<String, u64>,
+    pub finished: Result<u64, String>,
+}
+
+/// Recording and replay for a run (issue 6).
+#[derive(Default)]
+pub struct RunIo {
+    pub recorder: Option<Recorder>,
+    /// `replay.bag` and `replay.offset`.
+    pub replay: Option<(PathBuf, f64)>,
 }
 
 /// A periodic output at `rate` Hz of simulated time (0 = every step).
@@ -143,12 +166,105 @@ pub fn run<const D: usize>(
     file: &str,
     settings: &mut RunSettings,
     options: &BridgeOptions,
+    io: RunIo,
     stop: Arc<AtomicBool>,
 ) -> anyhow::Result<Summary> {
     let mut bridge = Bridge::new(options)?;
-    let result = run_loop(world, scene, file, settings, &mut bridge, &stop);
+    let RunIo {
+        mut recorder,
+        replay,
+    } = io;
+    let setup = (|| {
+        if let Some(r) = recorder.as_mut() {
+            r.register(&bridge.topics)?;
+        }
+        replay
+            .map(|(path, offset)| {
+                let pose_links: Vec<String> = bridge
+                    .poses
+                    .iter()
+                    .map(|(t, _)| link_of(t).to_string())
+                    .collect();
+                let poses: Vec<String> = bridge.poses.iter().map(|p| p.0.clone()).collect();
+                let wrench_cmds: Vec<String> =
+                    bridge.wrench_cmds.iter().map(|p| p.0.clone()).collect();
+                Replay::load(
+                    &path,
+                    offset,
+                    &InputTopics {
+                        joint_states: &bridge.joint_states.0,
+                        poses: &poses,
+                        wrench_cmds: &wrench_cmds,
+                        tf: &bridge.names.tf,
+                        pose_links: &pose_links,
+                    },
+                )
+            })
+            .transpose()
+    })();
+    let result = setup.and_then(|mut replay| {
+        if let Some(r) = &replay {
+            let what: Vec<String> = r.counts.iter().map(|(t, n)| format!("{t} ({n})")).collect();
+            eprintln!(
+                "fluid_node: replaying {} as input: {}; live inputs are ignored",
+                r.remaining(),
+                what.join(", ")
+            );
+        }
+        run_loop(
+            world,
+            scene,
+            file,
+            settings,
+            &mut bridge,
+            &mut recorder,
+            replay.as_mut(),
+            &stop,
+        )
+    });
     bridge.shutdown();
-    result
+    // The bag is finished whatever ended the run: the end of duration, a signal or an error.
+    let report = recorder.map(|r| BagReport {
+        dir: r.dir().to_path_buf(),
+        counts: r.counts().clone(),
+        finished: r
+            .finish()
+            .map(|s| s.message_count)
+            .map_err(|e| format!("{e:#}")),
+    });
+    match result {
+        Ok(mut s) => {
+            s.bag = report;
+            Ok(s)
+        }
+        Err(e) => {
+            if let Some(r) = report {
+                eprintln!("fluid_node: bag {} closed after the error", r.dir.display());
+            }
+            Err(e)
+        }
+    }
+}
+
+/// ".../<link>/pose" → link.
+fn link_of(topic: &str) -> &str {
+    let mut parts = topic.rsplit('/');
+    parts.next();
+    parts.next().unwrap_or("")
+}
+
+/// Publishes `m` and records the same message.
+fn emit<M: ros2_client::Message + Serialize>(
+    p: &Publisher<M>,
+    topic: &str,
+    rec: &mut Option<Recorder>,
+    t: f64,
+    m: M,
+) {
+    if let Some(r) = rec.as_mut() {
+        r.record(topic, t, &m);
+    }
+    let _ = p.publish(m);
 }
 
 struct Inputs {
@@ -163,12 +279,15 @@ struct Inputs {
     log: RateLimitedLog,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_loop<const D: usize>(
     w: &mut World<D>,
     scene: &Scene,
     file: &str,
     s: &mut RunSettings,
     bridge: &mut Bridge,
+    rec: &mut Option<Recorder>,
+    mut replay: Option<&mut Replay>,
     stop: &AtomicBool,
 ) -> anyhow::Result<Summary> {
     let mut inputs = index_inputs(w, bridge);
@@ -181,7 +300,7 @@ fn run_loop<const D: usize>(
             .collect(),
         ..Default::default()
     };
-    publish_latched(w, s, bridge);
+    publish_latched(w, s, bridge, rec);
     let (mut cloud_tick, mut tf_tick, mut wrench_tick) = (
         Ticker { next: 0.0 },
         Ticker { next: 0.0 },
@@ -199,13 +318,16 @@ fn run_loop<const D: usize>(
         w,
         s,
         bridge,
+        rec,
         &mut fluid_cloud,
         &mut solid_cloud,
-        true,
-        true,
-        true,
+        [true; 3],
     );
+    let mut ignored_live = false;
     loop {
+        if let Some(r) = rec.as_mut() {
+            r.tick();
+        }
         if stop.load(Ordering::Relaxed) {
             summary.stopped_by_signal = true;
             break;
@@ -215,6 +337,9 @@ fn run_loop<const D: usize>(
         }
         // Services and runtime parameters.
         while let Ok(Some((id, _))) = bridge.reset.receive_request() {
+            if let Some(r) = rec.as_mut() {
+                r.restarted(w.time());
+            }
             *w = build_dim::<D>(scene, file).map_err(|e| anyhow!("~/reset: {e}"))?;
             inputs = index_inputs(w, bridge);
             (cloud_tick, tf_tick, wrench_tick) = (
@@ -267,7 +392,28 @@ fn run_loop<const D: usize>(
             continue;
         }
         let t = w.time();
-        take_inputs(w, s, bridge, &mut inputs, t);
+        let live = live_inputs(bridge);
+        let received = match replay.as_deref_mut() {
+            Some(r) => {
+                if !live.is_empty() && !ignored_live {
+                    eprintln!("fluid_node: replaying a bag: live input on {} ignored (and not recorded)", live[0].0);
+                    ignored_live = true;
+                }
+                r.due(t)
+            }
+            None => live,
+        };
+        for (topic, input) in received {
+            if let Some(r) = rec.as_mut() {
+                match &input {
+                    Input::Joint(m) => r.record(&topic, t, m),
+                    Input::Pose(_, m) if topic != bridge.names.tf => r.record(&topic, t, m),
+                    Input::WrenchCmd(_, m) => r.record(&topic, t, m),
+                    Input::Pose(..) => {}
+                }
+            }
+            apply_input(w, s, &mut inputs, &topic, input, t);
+        }
         let dt = w.next_dt() as f64;
         {
             let bodies = &mut w.bodies;
@@ -310,11 +456,10 @@ fn run_loop<const D: usize>(
             w,
             s,
             bridge,
+            rec,
             &mut fluid_cloud,
             &mut solid_cloud,
-            cloud,
-            tf,
-            wrench,
+            [cloud, tf, wrench],
         );
         summary.publish_time += p0.elapsed().as_secs_f64();
         if s.progress && last_progress.elapsed() >= Duration::from_secs(1) {
@@ -357,12 +502,6 @@ fn index_inputs<const D: usize>(w: &World<D>, bridge: &Bridge) -> Inputs {
             joint_rig.insert(j.clone(), ri);
         }
     }
-    let link_of = |topic: &str| -> String {
-        // ".../<link>/pose" → link
-        let mut parts = topic.rsplit('/');
-        parts.next();
-        parts.next().unwrap_or("").to_string()
-    };
     let pose_rig = bridge
         .poses
         .iter()
@@ -405,98 +544,92 @@ fn warn(log: &mut RateLimitedLog, topic: &str, r: &Reject) {
     }
 }
 
-/// Drains every input topic and turns accepted messages into rig targets and applied wrenches.
-fn take_inputs<const D: usize>(
-    w: &mut World<D>,
-    s: &RunSettings,
-    bridge: &Bridge,
-    inp: &mut Inputs,
-    now: f64,
-) {
-    let topic = bridge.joint_states.0.clone();
+/// Drains every live input topic, in a fixed order: joint states, poses, wrench commands.
+fn live_inputs(bridge: &Bridge) -> Vec<(String, Input)> {
+    let mut out = Vec::new();
     while let Ok(Some((m, _))) = bridge.joint_states.1.take() {
-        // JointState frames are conventionally empty or the robot's: only positions matter.
-        if !m.position.is_empty() && m.position.len() != m.name.len() {
-            warn(
-                &mut inp.log,
-                &topic,
-                &Reject::Lengths {
-                    names: m.name.len(),
-                    positions: m.position.len(),
-                },
-            );
-            continue;
-        }
-        if m.position.iter().any(|p| !p.is_finite()) {
-            warn(&mut inp.log, &topic, &Reject::NotFinite);
-            continue;
-        }
-        let span = match inp.joint_order.accept(m.header.stamp) {
-            Ok(span) => span,
-            Err(r) => {
-                warn(&mut inp.log, &topic, &r);
-                continue;
-            }
-        };
-        for (name, q) in m.name.iter().zip(&m.position) {
-            match inp.joint_rig.get(name) {
-                Some(&ri) => w.bodies.rigs[ri].command_joint(name, *q, now, span),
-                None => warn(&mut inp.log, &topic, &Reject::UnknownJoint(name.clone())),
-            }
-        }
+        out.push((bridge.joint_states.0.clone(), Input::Joint(m)));
     }
     for (k, (topic, sub)) in bridge.poses.iter().enumerate() {
         while let Ok(Some((m, _))) = sub.take() {
-            let pose = check_frame(&m.header.frame_id, &s.world_frame)
-                .and_then(|_| pose_to_isometry(&m.pose));
-            let pose = match pose {
-                Ok(p) => p,
-                Err(r) => {
-                    warn(&mut inp.log, topic, &r);
-                    continue;
-                }
-            };
-            let span = match inp.pose_order[k].accept(m.header.stamp) {
-                Ok(span) => span,
-                Err(r) => {
-                    warn(&mut inp.log, topic, &r);
-                    continue;
-                }
-            };
-            let ri = inp.pose_rig[k];
-            if let Some(rig) = w.bodies.rigs.get_mut(ri) {
-                if D == 2 && !crate::scene::planar(&pose) {
-                    warn(
-                        &mut inp.log,
-                        topic,
-                        &Reject::Frame {
-                            got: "a pose out of the x–z plane".into(),
-                            expected: "y = 0, rotation about y (2D scene)".into(),
-                        },
-                    );
-                    continue;
-                }
-                rig.command_base(pose, now, span);
-            }
+            out.push((topic.clone(), Input::Pose(k, m)));
         }
     }
     for (k, (topic, sub)) in bridge.wrench_cmds.iter().enumerate() {
         while let Ok(Some((m, _))) = sub.take() {
-            let Some(b) = w.bodies.list.get_mut(inp.wrench_body[k]) else {
-                continue;
+            out.push((topic.clone(), Input::WrenchCmd(k, m)));
+        }
+    }
+    out
+}
+
+/// Turns one input message into a rig target or an applied wrench, or rejects it with a
+/// warning naming `topic`.
+fn apply_input<const D: usize>(
+    w: &mut World<D>,
+    s: &RunSettings,
+    inp: &mut Inputs,
+    topic: &str,
+    input: Input,
+    now: f64,
+) {
+    match input {
+        Input::Joint(m) => {
+            // JointState frames are conventionally empty or the robot's: only positions matter.
+            if !m.position.is_empty() && m.position.len() != m.name.len() {
+                let r = Reject::Lengths {
+                    names: m.name.len(),
+                    positions: m.position.len(),
+                };
+                return warn(&mut inp.log, topic, &r);
+            }
+            if m.position.iter().any(|p| !p.is_finite()) {
+                return warn(&mut inp.log, topic, &Reject::NotFinite);
+            }
+            let span = match inp.joint_order.accept(m.header.stamp) {
+                Ok(span) => span,
+                Err(r) => return warn(&mut inp.log, topic, &r),
             };
-            let f = finite_vector(&m.wrench.force);
-            let tq = finite_vector(&m.wrench.torque);
-            let (f, tq) = match (f, tq) {
-                (Ok(f), Ok(t)) => (f, t),
-                _ => {
-                    warn(&mut inp.log, topic, &Reject::NotFinite);
-                    continue;
+            for (name, q) in m.name.iter().zip(&m.position) {
+                match inp.joint_rig.get(name) {
+                    Some(&ri) => w.bodies.rigs[ri].command_joint(name, *q, now, span),
+                    None => warn(&mut inp.log, topic, &Reject::UnknownJoint(name.clone())),
                 }
+            }
+        }
+        Input::Pose(k, m) => {
+            let pose = check_frame(&m.header.frame_id, &s.world_frame)
+                .and_then(|_| pose_to_isometry(&m.pose));
+            let pose = match pose {
+                Ok(p) => p,
+                Err(r) => return warn(&mut inp.log, topic, &r),
+            };
+            let span = match inp.pose_order[k].accept(m.header.stamp) {
+                Ok(span) => span,
+                Err(r) => return warn(&mut inp.log, topic, &r),
+            };
+            let ri = inp.pose_rig[k];
+            if let Some(rig) = w.bodies.rigs.get_mut(ri) {
+                if D == 2 && !crate::scene::planar(&pose) {
+                    let r = Reject::Frame {
+                        got: "a pose out of the x–z plane".into(),
+                        expected: "y = 0, rotation about y (2D scene)".into(),
+                    };
+                    return warn(&mut inp.log, topic, &r);
+                }
+                rig.command_base(pose, now, span);
+            }
+        }
+        Input::WrenchCmd(k, m) => {
+            let Some(b) = w.bodies.list.get_mut(inp.wrench_body[k]) else {
+                return;
+            };
+            let (f, tq) = match (finite_vector(&m.wrench.force), finite_vector(&m.wrench.torque)) {
+                (Ok(f), Ok(t)) => (f, t),
+                _ => return warn(&mut inp.log, topic, &Reject::NotFinite),
             };
             if let Err(r) = inp.wrench_order[k].accept(m.header.stamp) {
-                warn(&mut inp.log, topic, &r);
-                continue;
+                return warn(&mut inp.log, topic, &r);
             }
             // In the world frame or the link's own; torque about the link origin, as the
             // wrench the node publishes. The body takes world axes and torque about its COM.
@@ -506,15 +639,11 @@ fn take_inputs<const D: usize>(
             } else if check_frame(frame, &s.world_frame).is_ok() {
                 (f, tq)
             } else {
-                warn(
-                    &mut inp.log,
-                    topic,
-                    &Reject::Frame {
-                        got: frame.to_string(),
-                        expected: format!("{} or {}", s.world_frame, b.name),
-                    },
-                );
-                continue;
+                let r = Reject::Frame {
+                    got: frame.to_string(),
+                    expected: format!("{} or {}", s.world_frame, b.name),
+                };
+                return warn(&mut inp.log, topic, &r);
             };
             let lever = b.com_world() - b.pose.translation.vector;
             b.applied_force = f;
@@ -529,7 +658,13 @@ fn is_static(b: &crate::sim::bodies::Body) -> bool {
 
 /// /tf_static (the tank and fixed bodies, one message) and /robot_description, once: both are
 /// transient local, so late subscribers get them.
-fn publish_latched<const D: usize>(w: &World<D>, s: &RunSettings, bridge: &Bridge) {
+fn publish_latched<const D: usize>(
+    w: &World<D>,
+    s: &RunSettings,
+    bridge: &Bridge,
+    rec: &mut Option<Recorder>,
+) {
+    let t = w.time();
     let header = Header {
         stamp: Time::from_secs(w.time()),
         frame_id: s.world_frame.clone(),
@@ -560,11 +695,13 @@ fn publish_latched<const D: usize>(w: &World<D>, s: &RunSettings, bridge: &Bridg
             });
         }
     }
-    let _ = bridge.tf_static.publish(TfMessage { transforms });
+    let n = &bridge.names;
+    emit(&bridge.tf_static, &n.tf_static, rec, t, TfMessage { transforms });
     if let Some(rig) = w.bodies.rigs.iter().find(|r| !r.urdf.is_empty()) {
-        let _ = bridge.robot_description.publish(StringMsg {
+        let m = StringMsg {
             data: rig.urdf.clone(),
-        });
+        };
+        emit(&bridge.robot_description, &n.robot_description, rec, t, m);
     }
 }
 
@@ -573,25 +710,26 @@ fn publish_step<const D: usize>(
     w: &World<D>,
     s: &RunSettings,
     bridge: &Bridge,
+    rec: &mut Option<Recorder>,
     fluid_cloud: &mut PointCloud2,
     solid_cloud: &mut PointCloud2,
-    cloud: bool,
-    tf: bool,
-    wrench: bool,
+    [cloud, tf, wrench]: [bool; 3],
 ) {
-    let stamp = Time::from_secs(w.time());
+    let t = w.time();
+    let n = &bridge.names;
+    let stamp = Time::from_secs(t);
     let header = Header {
         stamp,
         frame_id: s.world_frame.clone(),
     };
-    let _ = bridge.clock.publish(Clock { clock: stamp });
+    emit(&bridge.clock, &n.clock, rec, t, Clock { clock: stamp });
     if wrench {
         let by_name: BTreeMap<&str, &crate::sim::bodies::Body> =
             w.bodies.list.iter().map(|b| (b.name.as_str(), b)).collect();
         for (topic, p) in &bridge.wrenches {
             let link = topic.rsplit('/').nth(1).unwrap_or("");
             if let Some(b) = by_name.get(link) {
-                let _ = p.publish(WrenchStamped {
+                let m = WrenchStamped {
                     header: Header {
                         stamp,
                         frame_id: b.name.clone(),
@@ -600,7 +738,8 @@ fn publish_step<const D: usize>(
                         force: vec3(&b.wrench.force_link),
                         torque: vec3(&b.wrench.torque_link),
                     },
-                });
+                };
+                emit(p, topic, rec, t, m);
             }
         }
     }
@@ -631,7 +770,7 @@ fn publish_step<const D: usize>(
             }
         }
         if !transforms.is_empty() {
-            let _ = bridge.tf.publish(TfMessage { transforms });
+            emit(&bridge.tf, &n.tf, rec, t, TfMessage { transforms });
         }
     }
     if cloud {
@@ -661,7 +800,7 @@ fn publish_step<const D: usize>(
                 kind,
             }
         });
-        let _ = bridge.points.publish(fluid_cloud.clone());
+        emit(&bridge.points, &bridge.names.points, rec, t, fluid_cloud.clone());
         let first = w.first_body_particle();
         let walls = &w.walls;
         let m = (walls.len() - first).div_ceil(k);
@@ -677,6 +816,6 @@ fn publish_step<const D: usize>(
                 kind: KIND_SOLID,
             }
         });
-        let _ = bridge.solid_points.publish(solid_cloud.clone());
+        emit(&bridge.solid_points, &bridge.names.solid_points, rec, t, solid_cloud.clone());
     }
 }
