@@ -5,11 +5,13 @@
 //! - [`scene`]: scene files → typed, validated configuration → a `World`.
 //! - [`analysis`]: measurements against references (dam break, hydrostatics), shared by the tests
 //!   and `fluid_bench`.
+//! - [`bag`]: rosbag2 bags in MCAP: recording, reading, recovery of killed recordings, info.
 
 // Index loops over the const dimension D (`for k in 0..D`) read as the maths does.
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod bag;
 pub mod cases;
 pub mod robot;
 pub mod ros;
