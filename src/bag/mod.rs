@@ -21,7 +21,7 @@ pub mod writer;
 
 pub use info::{info, BagInfo};
 pub use metadata::{BagSummary, FileStats, Qos, TopicStats};
-pub use read::{bag_files, read_messages, read_provenance, BagMessage};
+pub use read::{bag_files, read_messages, read_provenance, BagMessage, RecordedProvenance};
 pub use recover::{recover, FileReport, RecoverReport};
 pub use schema::msgdef;
 pub use writer::{BagWriter, Provenance, TopicSpec};

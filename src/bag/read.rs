@@ -29,6 +29,10 @@ fn part_number(path: &Path) -> Option<u64> {
     stem.rsplit_once('_')?.1.parse().ok()
 }
 
+/// A bag's provenance: the `fluid_node` metadata record's keys and values, and the scene YAML
+/// attachment if there is one.
+pub type RecordedProvenance = (BTreeMap<String, String>, Option<String>);
+
 /// The `.mcap` files of a bag, in order. `path` is a rosbag2 directory (the parts listed in
 /// `metadata.yaml` when it parses and they all exist, else every `*.mcap` in it sorted by part
 /// number) or a bare `.mcap` file.
@@ -109,9 +113,7 @@ pub fn read_messages(path: &Path) -> anyhow::Result<Vec<BagMessage>> {
 
 /// The provenance metadata record (`fluid_node`) and the scene YAML attachment of a bag's
 /// first part; `None` if it has no such record. Every part carries the same provenance.
-pub fn read_provenance(
-    path: &Path,
-) -> anyhow::Result<Option<(BTreeMap<String, String>, Option<String>)>> {
+pub fn read_provenance(path: &Path) -> anyhow::Result<Option<RecordedProvenance>> {
     let files = bag_files(path)?;
     let first = &files[0];
     let bytes = read_file(first)?;
@@ -120,7 +122,7 @@ pub fn read_provenance(
 
 /// Scans the records outside chunks, which is where metadata and attachments live; this works
 /// on a damaged file too, up to the damage.
-pub(crate) fn provenance_of(bytes: &[u8]) -> Option<(BTreeMap<String, String>, Option<String>)> {
+pub(crate) fn provenance_of(bytes: &[u8]) -> Option<RecordedProvenance> {
     let reader = mcap::read::LinearReader::new_with_options(
         bytes,
         mcap::read::Options::IgnoreEndMagic.into(),

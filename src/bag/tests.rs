@@ -197,6 +197,41 @@ fn misuse_is_an_error_not_a_panic() {
 }
 
 #[test]
+fn a_full_disk_stops_the_recording_without_losing_what_was_flushed() {
+    let dir = scratch("full");
+    let mut w = new_writer(&dir, 0);
+    let want: Vec<_> = (0..2000).map(|i| message(i, 200)).collect();
+    for (topic, t, data) in &want[..300] {
+        w.write(topic, *t, data).unwrap();
+    }
+    w.flush().unwrap();
+    w.fill_disk_at(w.part_len() + 5000);
+    let mut failed_at = None;
+    for (i, (topic, t, data)) in want.iter().enumerate().skip(300) {
+        if let Err(e) = w
+            .write(topic, *t, data)
+            .and_then(|()| w.flush().map(|_| ()))
+        {
+            assert!(format!("{e:#}").contains("full_0.mcap"), "{e:#}");
+            failed_at = Some(i);
+            break;
+        }
+    }
+    assert!(failed_at.is_some(), "the disk filled up");
+    // Later calls report the error; none panics.
+    assert!(w.write("/clock", 0, &[0, 1, 0, 0]).is_err());
+    assert!(w.flush().is_err());
+    assert!(w.add_topic(&topics()[0]).is_err());
+    assert!(w.finish().is_err());
+    // metadata.yaml is there, and recovery keeps everything flushed before the disk filled.
+    assert!(read_metadata(&dir).is_ok());
+    let report = recover(&dir).unwrap();
+    assert!(report.messages >= 300, "{report}");
+    let got = read_messages(&dir).unwrap();
+    assert_same(&got, &want[..got.len()]);
+}
+
+#[test]
 fn small_max_bytes_splits_into_parts_that_each_open_alone() {
     let dir = scratch("split");
     let mut w = new_writer(&dir, 20_000);
@@ -350,6 +385,7 @@ fn python_check_bag() {
     use crate::ros::msgs::*;
     let dir = Path::new("/tmp/bagcheck");
     let _ = std::fs::remove_dir_all(dir);
+    let _ = std::fs::remove_dir_all("/tmp/bagcheck_killed");
     let mut w = BagWriter::create(dir, 0, &provenance()).unwrap();
     for t in super::schema::known_types() {
         let name = format!("/{}", t.replace('/', "_"));
@@ -414,6 +450,76 @@ fn python_check_bag() {
             data: format!("hello {i}"),
         };
         w.write("/std_msgs_msg_String", t, &to_cdr(&s)).unwrap();
+        let q = Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        };
+        let pose = PoseStamped {
+            header: header(i),
+            pose: Pose {
+                position: Vector3 {
+                    x: i as f64,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                orientation: q,
+            },
+        };
+        w.write("/geometry_msgs_msg_PoseStamped", t, &to_cdr(&pose))
+            .unwrap();
+        let tf = TfMessage {
+            transforms: vec![TransformStamped {
+                header: header(i),
+                child_frame_id: "link".into(),
+                transform: Transform {
+                    translation: Vector3 {
+                        x: 0.0,
+                        y: 1.0,
+                        z: 0.0,
+                    },
+                    rotation: q,
+                },
+            }],
+        };
+        w.write("/tf2_msgs_msg_TFMessage", t, &to_cdr(&tf)).unwrap();
+        let js = JointState {
+            header: header(i),
+            name: vec!["j1".into()],
+            position: vec![0.1 * i as f64],
+            velocity: vec![],
+            effort: vec![],
+        };
+        w.write("/sensor_msgs_msg_JointState", t, &to_cdr(&js))
+            .unwrap();
+        if i == 2 {
+            // Everything up to here survives the simulated kill below.
+            w.flush().unwrap();
+        }
+        if i == 3 {
+            snapshot(dir, Path::new("/tmp/bagcheck_killed"));
+        }
+    }
+    w.finish().unwrap();
+    recover(Path::new("/tmp/bagcheck_killed")).unwrap();
+    // A split bag: the same messages, a part per flush.
+    let split = Path::new("/tmp/bagcheck_split");
+    let _ = std::fs::remove_dir_all(split);
+    let mut w = BagWriter::create(split, 1, &provenance()).unwrap();
+    for m in read_messages(dir).unwrap() {
+        w.add_topic(&TopicSpec {
+            name: m.topic.clone(),
+            type_name: m.type_name.clone(),
+            qos: Qos {
+                reliable: false,
+                transient_local: true,
+                depth: 1,
+            },
+        })
+        .unwrap();
+        w.write(&m.topic, m.log_time, &m.data).unwrap();
+        w.flush().unwrap();
     }
     w.finish().unwrap();
 }

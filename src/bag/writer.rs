@@ -55,11 +55,20 @@ struct Sink {
     file: BufWriter<File>,
     pos: u64,
     len: Arc<AtomicU64>,
+    /// Bytes the file may grow to: `u64::MAX`, except in tests that simulate a full disk.
+    limit: Arc<AtomicU64>,
 }
 
 impl Write for Sink {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.file.write(buf)?;
+        let room = self.limit.load(Ordering::Relaxed).saturating_sub(self.pos);
+        if room == 0 && !buf.is_empty() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::StorageFull,
+                "no space left on device",
+            ));
+        }
+        let n = self.file.write(&buf[..buf.len().min(room as usize)])?;
         self.pos += n as u64;
         self.len.fetch_max(self.pos, Ordering::Relaxed);
         Ok(n)
@@ -115,6 +124,8 @@ pub struct BagWriter {
     /// The first error, after which nothing more is written.
     broken: Option<String>,
     finished: bool,
+    /// See [`Sink::limit`].
+    disk_limit: Arc<AtomicU64>,
 }
 
 fn file_name(name: &str, k: usize) -> String {
@@ -179,6 +190,7 @@ impl BagWriter {
             last_flush: Instant::now(),
             broken: None,
             finished: false,
+            disk_limit: Arc::new(AtomicU64::new(u64::MAX)),
         };
         let part = w.open_part(0)?;
         w.part = Some(part);
@@ -202,6 +214,7 @@ impl BagWriter {
             file: BufWriter::new(file),
             pos: 0,
             len: len.clone(),
+            limit: self.disk_limit.clone(),
         };
         let mut writer = write_options().create(sink).with_context(ctx)?;
         let p = &self.provenance;
@@ -289,9 +302,12 @@ impl BagWriter {
             qos_yaml: spec.qos.to_rosbag2_yaml(),
             count: 0,
         };
-        let part = self.part.as_mut().expect("a usable writer has a part");
-        let r = add_channel(part, &topic)
-            .with_context(|| format!("writing bag file {}", part.path.display()));
+        // A part opened later adds every known topic itself.
+        let r = match &mut self.part {
+            Some(part) => add_channel(part, &topic)
+                .with_context(|| format!("writing bag file {}", part.path.display())),
+            None => Ok(()),
+        };
         self.topics.push(topic);
         r.map_err(|e| self.fail(e))
     }
@@ -305,11 +321,12 @@ impl BagWriter {
             .iter()
             .position(|t| t.spec.name == topic)
             .ok_or_else(|| anyhow!("topic {topic} was not added to bag {}", self.dir.display()))?;
-        let part = self.part.as_mut().expect("a usable writer has a part");
+        let sequence = self.topics[ti].count as u32;
+        let part = self.part_mut()?;
         let header = MessageHeader {
             channel_id: part.channels[topic],
             // Per-topic sequence, as a subscriber would number them.
-            sequence: self.topics[ti].count as u32,
+            sequence,
             log_time: time_ns,
             publish_time: time_ns,
         };
@@ -323,20 +340,32 @@ impl BagWriter {
         self.split_if_full()
     }
 
-    /// Finishes the current part and starts the next once it is over `max_bytes`.
+    /// The part being written, opening the next one if a split closed the last: opening it
+    /// lazily means a split never leaves an empty part at the end of a bag.
+    fn part_mut(&mut self) -> anyhow::Result<&mut Part> {
+        if self.part.is_none() {
+            match self.open_part(self.done.len()) {
+                Ok(p) => self.part = Some(p),
+                Err(e) => return Err(self.fail(e)),
+            }
+        }
+        Ok(self.part.as_mut().expect("just opened"))
+    }
+
+    /// Finishes the current part once it is over `max_bytes`; the next write opens the next.
     fn split_if_full(&mut self) -> anyhow::Result<()> {
         let Some(part) = &self.part else {
             return Ok(());
         };
-        if self.max_bytes == 0 || part.len.load(Ordering::Relaxed) <= self.max_bytes {
+        // A part holds at least one message: its provenance alone may exceed a tiny limit,
+        // and empty parts would only multiply.
+        if self.max_bytes == 0
+            || part.stats.message_count == 0
+            || part.len.load(Ordering::Relaxed) <= self.max_bytes
+        {
             return Ok(());
         }
-        let r = self.finish_part().and_then(|()| {
-            let part = self.open_part(self.done.len())?;
-            self.part = Some(part);
-            self.write_metadata_yaml()
-        });
-        r.map_err(|e| self.fail(e))
+        self.finish_part().map_err(|e| self.fail(e))
     }
 
     /// Writes the current part's summary and footer and moves it to `done`.
@@ -368,10 +397,11 @@ impl BagWriter {
     pub fn flush(&mut self) -> anyhow::Result<u64> {
         self.check_usable()?;
         self.last_flush = Instant::now();
-        let part = self.part.as_mut().expect("a usable writer has a part");
-        if let Err(e) = part.writer.flush() {
-            let e = anyhow!(e).context(format!("flushing bag file {}", part.path.display()));
-            return Err(self.fail(e));
+        if let Some(part) = &mut self.part {
+            if let Err(e) = part.writer.flush() {
+                let e = anyhow!(e).context(format!("flushing bag file {}", part.path.display()));
+                return Err(self.fail(e));
+            }
         }
         self.write_metadata_yaml().map_err(|e| self.fail(e))?;
         self.split_if_full()?;
@@ -381,6 +411,20 @@ impl BagWriter {
     /// Messages written so far, all parts.
     pub fn messages_written(&self) -> u64 {
         self.messages
+    }
+
+    /// Simulates a disk that fills up once the current part reaches `bytes`.
+    #[cfg(test)]
+    pub(crate) fn fill_disk_at(&self, bytes: u64) {
+        self.disk_limit.store(bytes, Ordering::Relaxed);
+    }
+
+    /// Bytes in the current part so far.
+    #[cfg(test)]
+    pub(crate) fn part_len(&self) -> u64 {
+        self.part
+            .as_ref()
+            .map_or(0, |p| p.len.load(Ordering::Relaxed))
     }
 
     /// The bag directory.
