@@ -93,6 +93,12 @@ impl fmt::Display for BagInfo {
         }
         writeln!(f, "topics:")?;
         let width = s.topics.iter().map(|t| t.name.len()).max().unwrap_or(0);
+        let twidth = s
+            .topics
+            .iter()
+            .map(|t| t.type_name.len())
+            .max()
+            .unwrap_or(0);
         for t in &s.topics {
             let qos = match Qos::from_rosbag2_yaml(&t.offered_qos_profiles) {
                 Some(q) => format!(
@@ -113,7 +119,7 @@ impl fmt::Display for BagInfo {
             };
             writeln!(
                 f,
-                "  {:width$}  {}  {} messages  ({qos})",
+                "  {:width$}  {:twidth$}  {:>6} messages  ({qos})",
                 t.name, t.type_name, t.message_count
             )?;
         }

@@ -7,8 +7,33 @@ use std::time::Duration;
 use super::metadata::read_metadata;
 use super::*;
 
-/// A fresh, empty scratch path under the system temp dir (not created).
-fn scratch(name: &str) -> PathBuf {
+/// A fresh, empty scratch path under the system temp dir (not created); its parent folder is
+/// removed when the guard drops.
+struct Scratch {
+    base: PathBuf,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.base);
+    }
+}
+
+fn scratch(name: &str) -> Scratch {
     static N: AtomicUsize = AtomicUsize::new(0);
     let base = std::env::temp_dir().join(format!(
         "fluid_node_bag_tests_{}_{}",
@@ -17,7 +42,10 @@ fn scratch(name: &str) -> PathBuf {
     ));
     let _ = std::fs::remove_dir_all(&base);
     std::fs::create_dir_all(&base).unwrap();
-    base.join(name)
+    Scratch {
+        path: base.join(name),
+        base,
+    }
 }
 
 fn provenance() -> Provenance {
@@ -109,7 +137,7 @@ fn round_trip_gives_back_every_message_and_counts() {
     assert_eq!(w.messages_written(), 1000);
     assert_eq!(w.flush_if_due(Duration::from_secs(3600)).unwrap(), None);
     assert_eq!(w.flush_if_due(Duration::ZERO).unwrap(), Some(1000));
-    assert_eq!(w.dir(), dir.as_path());
+    assert_eq!(w.dir(), &*dir);
     let summary = w.finish().unwrap();
     assert_eq!(summary.message_count(), 1000);
     assert_eq!(summary.files.len(), 1);
@@ -363,6 +391,7 @@ fn info_names_topics_qos_and_provenance() {
     assert!(i.damaged.is_empty());
     assert_eq!(i.summary.message_count(), 30);
     let text = i.to_string();
+    println!("{text}"); // shown with --nocapture
     for t in topics() {
         assert!(text.contains(&t.name), "{text}");
         assert!(text.contains(&t.type_name), "{text}");
