@@ -3,9 +3,9 @@
 //! glue: command line → scene → world → `ros::node::run` → summary.
 
 use anyhow::{bail, Context};
+use fluid_node::bag::Provenance;
 use fluid_node::ros::bridge::{to_ros, BridgeOptions, Discovery};
 use fluid_node::ros::names::NodeIdentity;
-use fluid_node::bag::Provenance;
 use fluid_node::ros::node::{RunIo, RunSettings};
 use fluid_node::ros::record::Recorder;
 use fluid_node::ros::{Invocation, NodeConfig, Reliability};
@@ -94,8 +94,13 @@ fn run() -> anyhow::Result<()> {
             parameters,
             command_line: std::env::args().collect(),
         };
-        let r = Recorder::create(&dir, args.record.max_bytes, &args.record.topics, &provenance)
-            .with_context(|| format!("record.path {}", dir.display()))?;
+        let r = Recorder::create(
+            &dir,
+            args.record.max_bytes,
+            &args.record.topics,
+            &provenance,
+        )
+        .with_context(|| format!("record.path {}", dir.display()))?;
         eprintln!("fluid_node: recording to {}", dir.display());
         Some(r)
     } else {
@@ -220,7 +225,10 @@ fn bridge_options<const D: usize>(
 /// `fluid_node bag info <path>` and `fluid_node bag recover <dir>`.
 fn bag_command(argv: &[String]) -> anyhow::Result<()> {
     #[derive(clap::Parser)]
-    #[command(name = "fluid_node bag", about = "Inspect and repair the node's rosbag2 (MCAP) bags")]
+    #[command(
+        name = "fluid_node bag",
+        about = "Inspect and repair the node's rosbag2 (MCAP) bags"
+    )]
     enum BagCommand {
         /// Topics, types, counts, duration, and the scene and parameters that made the bag.
         Info {
@@ -236,18 +244,21 @@ fn bag_command(argv: &[String]) -> anyhow::Result<()> {
     use clap::Parser;
     let words = std::iter::once("fluid_node bag".to_string()).chain(argv.iter().cloned());
     match BagCommand::try_parse_from(words) {
-        Ok(BagCommand::Info { path }) => {
-            print!("{}", fluid_node::bag::info(&path)?);
-            Ok(())
-        }
-        Ok(BagCommand::Recover { dir }) => {
-            print!("{}", fluid_node::bag::recover(&dir)?);
-            Ok(())
-        }
+        Ok(BagCommand::Info { path }) => say(&fluid_node::bag::info(&path)?),
+        Ok(BagCommand::Recover { dir }) => say(&fluid_node::bag::recover(&dir)?),
         Err(e) if !e.use_stderr() => {
             print!("{e}");
             Ok(())
         }
         Err(e) => bail!("{e}"),
+    }
+}
+
+/// Prints to stdout; a closed pipe (`| head`) ends the output quietly instead of panicking.
+fn say(text: &dyn std::fmt::Display) -> anyhow::Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{text}") {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
     }
 }

@@ -48,7 +48,13 @@ pub fn enter(name: &str, env: &[(&str, &str)]) -> bool {
     };
     let exe = std::env::current_exe().expect("test binary path");
     let status = Command::new("unshare")
-        .args([flags, "bash", "-c", "ip link set lo up && exec \"$@\"", "bash"])
+        .args([
+            flags,
+            "bash",
+            "-c",
+            "ip link set lo up && exec \"$@\"",
+            "bash",
+        ])
         .arg(exe)
         .args([
             name,
@@ -61,7 +67,10 @@ pub fn enter(name: &str, env: &[(&str, &str)]) -> bool {
         .envs(env.iter().copied())
         .status()
         .expect("run unshare");
-    assert!(status.success(), "{name} failed inside the network namespace");
+    assert!(
+        status.success(),
+        "{name} failed inside the network namespace"
+    );
     false
 }
 

@@ -90,7 +90,10 @@ impl Running {
 
     fn log(&self) -> String {
         let l = self.lines.lock().unwrap();
-        l.iter().map(|(_, s)| s.as_str()).collect::<Vec<_>>().join("\n")
+        l.iter()
+            .map(|(_, s)| s.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 
     /// Signals the node and waits for it: (exit code, stdout, stderr).
@@ -105,7 +108,10 @@ impl Running {
         self.reader.join().unwrap();
         let log = {
             let l = self.lines.lock().unwrap();
-            l.iter().map(|(_, s)| s.as_str()).collect::<Vec<_>>().join("\n")
+            l.iter()
+                .map(|(_, s)| s.as_str())
+                .collect::<Vec<_>>()
+                .join("\n")
         };
         (
             out.status.code(),
@@ -190,7 +196,10 @@ fn python_or_skip() -> Option<PathBuf> {
 
 #[test]
 fn bag_sigint_split_in_parts_passes_both_readers() {
-    if !enter("node_bag::bag_sigint_split_in_parts_passes_both_readers", &[]) {
+    if !enter(
+        "node_bag::bag_sigint_split_in_parts_passes_both_readers",
+        &[],
+    ) {
         return;
     }
     let Some(python) = python_or_skip() else {
@@ -202,8 +211,8 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
         "duration:=0.0".into(),
         "real_time_factor:=0.0".into(),
         format!("record.path:={}", bag.display()),
-        // About three fluid clouds per part.
-        "record.max_bytes:=1000000".into(),
+        // A few hundred kB per second of run: several parts.
+        "record.max_bytes:=150000".into(),
     ]);
     let run = start(&args);
     // Run until the recorder has flushed twice (about 2 s of wall time), then SIGINT.
@@ -218,8 +227,16 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
     let files = v["files"].as_array().unwrap();
     assert!(files.len() >= 2, "a split bag: {files:?}");
     assert_eq!(counts_of(&v["mcap"]), node_counts, "mcap reader counts");
-    assert_eq!(counts_of(&v["rosbags_dir"]), node_counts, "rosbags on the directory");
-    assert_eq!(sum_parts(&v["rosbags_files"]), node_counts, "rosbags part by part");
+    assert_eq!(
+        counts_of(&v["rosbags_dir"]),
+        node_counts,
+        "rosbags on the directory"
+    );
+    assert_eq!(
+        sum_parts(&v["rosbags_files"]),
+        node_counts,
+        "rosbags part by part"
+    );
     for reader in [&v["mcap"], &v["rosbags_dir"]] {
         let cloud = &reader["cloud"];
         assert_eq!(cloud["width"].as_u64(), Some(fluid), "cloud width");
@@ -231,7 +248,16 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
             .collect();
         assert_eq!(
             names,
-            ["x", "y", "z", "speed", "vorticity", "density", "lifetime", "kind"]
+            [
+                "x",
+                "y",
+                "z",
+                "speed",
+                "vorticity",
+                "density",
+                "lifetime",
+                "kind"
+            ]
         );
         let frames = reader["wrench_frames"].as_object().unwrap();
         assert!(!frames.is_empty());
@@ -248,7 +274,11 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
     let info = node().args(["bag", "info"]).arg(&bag).output().unwrap();
     let text = String::from_utf8_lossy(&info.stdout);
     assert!(info.status.success(), "{text}");
-    for needle in ["/fluid_node/points", "sensor_msgs/msg/PointCloud2", "default.yaml"] {
+    for needle in [
+        "/fluid_node/points",
+        "sensor_msgs/msg/PointCloud2",
+        "default.yaml",
+    ] {
         assert!(text.contains(needle), "bag info lacks {needle}:\n{text}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -256,7 +286,10 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
 
 #[test]
 fn bag_kill_9_then_recover_keeps_what_was_flushed() {
-    if !enter("node_bag::bag_kill_9_then_recover_keeps_what_was_flushed", &[]) {
+    if !enter(
+        "node_bag::bag_kill_9_then_recover_keeps_what_was_flushed",
+        &[],
+    ) {
         return;
     }
     let Some(python) = python_or_skip() else {
@@ -309,7 +342,10 @@ fn bag_kill_9_then_recover_keeps_what_was_flushed() {
         "kill -9: {promised} messages logged as written ≥ 1 s before the kill, {last_logged} logged in all, {total} recovered"
     );
     assert!(total >= promised, "{total} recovered < {promised} promised");
-    assert!(total >= last_logged, "every logged flush survives: {total} < {last_logged}");
+    assert!(
+        total >= last_logged,
+        "every logged flush survives: {total} < {last_logged}"
+    );
     assert_eq!(rosbags, total, "both readers see the same messages");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -428,7 +464,10 @@ fn bag_replay_gives_identical_bags_for_one_and_two_threads() {
 
 #[test]
 fn bag_unwritable_or_existing_path_is_a_clear_error() {
-    if !enter("node_bag::bag_unwritable_or_existing_path_is_a_clear_error", &[]) {
+    if !enter(
+        "node_bag::bag_unwritable_or_existing_path_is_a_clear_error",
+        &[],
+    ) {
         return;
     }
     let dir = scratch("bag_paths");
@@ -452,5 +491,73 @@ fn bag_unwritable_or_existing_path_is_a_clear_error() {
         );
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A full disk mid-run (a 1 MB tmpfs in a private mount namespace): a warning, the simulation
+/// runs to its end and exits 0, and after space is freed `bag recover` gives back every message
+/// the node had logged as written.
+#[test]
+fn bag_full_disk_is_a_warning_and_loses_nothing_flushed() {
+    if !enter(
+        "node_bag::bag_full_disk_is_a_warning_and_loses_nothing_flushed",
+        &[],
+    ) {
+        return;
+    }
+    let mounts = Command::new("unshare")
+        .args(["-m", "true"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounts {
+        return skip("no private mount namespace (`unshare -m`) for a small tmpfs");
+    }
+    let dir = scratch("bag_full");
+    const SCRIPT: &str = r#"
+set -u
+d="$1"; node="$2"; shift 2
+mkdir -p "$d/mnt" && mount -t tmpfs -o size=1m tmpfs "$d/mnt" || exit 90
+"$node" "$@" -p record.path:="$d/mnt/bag" > "$d/stdout" 2> "$d/stderr"; echo "node_exit=$?"
+mount -o remount,size=32m "$d/mnt"
+"$node" bag recover "$d/mnt/bag" > "$d/recover" 2>&1; echo "recover_exit=$?"
+cp -r "$d/mnt/bag" "$d/bag"
+"#;
+    let args = ros_args(&[
+        "cloud_rate:=30.0".into(),
+        "duration:=0.6".into(),
+        "real_time_factor:=0.0".into(),
+    ]);
+    let out = Command::new("unshare")
+        .args(["-m", "bash", "-c", SCRIPT, "bash"])
+        .arg(&dir)
+        .arg(env!("CARGO_BIN_EXE_fluid_node"))
+        .args(&args)
+        .output()
+        .expect("unshare -m");
+    let report = String::from_utf8_lossy(&out.stdout).to_string();
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap_or_default();
+    let (stdout, stderr) = (read("stdout"), read("stderr"));
+    assert!(report.contains("node_exit=0"), "{report}\n{stderr}");
+    assert!(
+        stderr.contains("No space left on device") && stderr.contains("the simulation goes on"),
+        "a warning names the cause:\n{stderr}"
+    );
+    assert!(
+        stdout.contains("simulated 0.600 s"),
+        "ran to its end:\n{stdout}"
+    );
+    assert!(report.contains("recover_exit=0"), "{}", read("recover"));
+    let logged = stderr
+        .lines()
+        .filter_map(|l| l.strip_suffix(" messages written")?.rsplit_once(": "))
+        .filter_map(|(_, n)| n.parse::<usize>().ok())
+        .max()
+        .unwrap_or_else(|| panic!("no flush before the disk filled:\n{stderr}"));
+    let kept = read_messages(&dir.join("bag")).expect("the recovered bag reads");
+    eprintln!(
+        "full disk: {logged} messages logged as written, {} recovered",
+        kept.len()
+    );
+    assert!(kept.len() >= logged, "{} < {logged}", kept.len());
     let _ = std::fs::remove_dir_all(&dir);
 }

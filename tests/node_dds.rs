@@ -8,8 +8,8 @@
 //! allowed, or the peer's Python is missing, the test skips with a message, unless
 //! FLUID_NODE_REQUIRE_PEERS=1 (set by .ci/run), where a skip is a failure.
 
-use std::path::Path;
 use fluid_node::ros::msgs::{from_cdr, JointState, PoseStamped};
+use std::path::Path;
 use std::process::Command;
 
 use crate::netns::{namespace_flags, peer_python, skip};
@@ -109,10 +109,15 @@ fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
         .map(|m| from_cdr(&m.data).expect("a JointState"))
         .collect();
     assert!(
-        joints.iter().any(|j| j.name.iter().any(|n| n == "no_such_joint")),
+        joints
+            .iter()
+            .any(|j| j.name.iter().any(|n| n == "no_such_joint")),
         "the rejected joint state is recorded"
     );
-    assert!(joints.iter().any(|j| j.header.stamp.sec == 99), "the out-of-order one too");
+    assert!(
+        joints.iter().any(|j| j.header.stamp.sec == 99),
+        "the out-of-order one too"
+    );
     let poses: Vec<PoseStamped> = int
         .iter()
         .filter(|m| m.topic == "/fluid_node/base/pose")

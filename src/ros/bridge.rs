@@ -244,11 +244,25 @@ impl Bridge {
         };
         reg(&names.clock, "rosgraph_msgs", "Clock", true, false, 10);
         for t in [&names.points, &names.solid_points] {
-            reg(t, "sensor_msgs", "PointCloud2", o.points_reliable, false, o.points_depth);
+            reg(
+                t,
+                "sensor_msgs",
+                "PointCloud2",
+                o.points_reliable,
+                false,
+                o.points_depth,
+            );
         }
         reg(&names.tf, "tf2_msgs", "TFMessage", true, false, 100);
         reg(&names.tf_static, "tf2_msgs", "TFMessage", true, true, 1);
-        reg(&names.robot_description, "std_msgs", "String", true, true, 1);
+        reg(
+            &names.robot_description,
+            "std_msgs",
+            "String",
+            true,
+            true,
+            1,
+        );
         let points_qos = if o.points_reliable {
             reliable(o.points_depth)
         } else {
@@ -275,13 +289,7 @@ impl Bridge {
             "PointCloud2",
             points_qos,
         )?;
-        let tf = publisher(
-            &mut node,
-            &names.tf,
-            "tf2_msgs",
-            "TFMessage",
-            reliable(100),
-        )?;
+        let tf = publisher(&mut node, &names.tf, "tf2_msgs", "TFMessage", reliable(100))?;
         let tf_static = publisher(
             &mut node,
             &names.tf_static,

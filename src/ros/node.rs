@@ -18,8 +18,8 @@ use ros2_client::dds::Publisher;
 use ros2_client::ParameterValue;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -229,7 +229,7 @@ pub fn run<const D: usize>(
         counts: r.counts().clone(),
         finished: r
             .finish()
-            .map(|s| s.message_count)
+            .map(|s| s.message_count())
             .map_err(|e| format!("{e:#}")),
     });
     match result {
@@ -396,7 +396,10 @@ fn run_loop<const D: usize>(
         let received = match replay.as_deref_mut() {
             Some(r) => {
                 if !live.is_empty() && !ignored_live {
-                    eprintln!("fluid_node: replaying a bag: live input on {} ignored (and not recorded)", live[0].0);
+                    eprintln!(
+                        "fluid_node: replaying a bag: live input on {} ignored (and not recorded)",
+                        live[0].0
+                    );
                     ignored_live = true;
                 }
                 r.due(t)
@@ -624,7 +627,10 @@ fn apply_input<const D: usize>(
             let Some(b) = w.bodies.list.get_mut(inp.wrench_body[k]) else {
                 return;
             };
-            let (f, tq) = match (finite_vector(&m.wrench.force), finite_vector(&m.wrench.torque)) {
+            let (f, tq) = match (
+                finite_vector(&m.wrench.force),
+                finite_vector(&m.wrench.torque),
+            ) {
                 (Ok(f), Ok(t)) => (f, t),
                 _ => return warn(&mut inp.log, topic, &Reject::NotFinite),
             };
@@ -696,7 +702,13 @@ fn publish_latched<const D: usize>(
         }
     }
     let n = &bridge.names;
-    emit(&bridge.tf_static, &n.tf_static, rec, t, TfMessage { transforms });
+    emit(
+        &bridge.tf_static,
+        &n.tf_static,
+        rec,
+        t,
+        TfMessage { transforms },
+    );
     if let Some(rig) = w.bodies.rigs.iter().find(|r| !r.urdf.is_empty()) {
         let m = StringMsg {
             data: rig.urdf.clone(),
@@ -800,7 +812,13 @@ fn publish_step<const D: usize>(
                 kind,
             }
         });
-        emit(&bridge.points, &bridge.names.points, rec, t, fluid_cloud.clone());
+        emit(
+            &bridge.points,
+            &bridge.names.points,
+            rec,
+            t,
+            fluid_cloud.clone(),
+        );
         let first = w.first_body_particle();
         let walls = &w.walls;
         let m = (walls.len() - first).div_ceil(k);
@@ -816,6 +834,12 @@ fn publish_step<const D: usize>(
                 kind: KIND_SOLID,
             }
         });
-        emit(&bridge.solid_points, &bridge.names.solid_points, rec, t, solid_cloud.clone());
+        emit(
+            &bridge.solid_points,
+            &bridge.names.solid_points,
+            rec,
+            t,
+            solid_cloud.clone(),
+        );
     }
 }
