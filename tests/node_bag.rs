@@ -211,13 +211,22 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
         "duration:=0.0".into(),
         "real_time_factor:=0.0".into(),
         format!("record.path:={}", bag.display()),
-        // A few hundred kB per second of run: several parts.
+        // Clouds every 10 steps, about 60 kB each compressed: a part per second or so.
+        "cloud_rate:=50.0".into(),
         "record.max_bytes:=150000".into(),
     ]);
     let run = start(&args);
-    // Run until the recorder has flushed twice (about 2 s of wall time), then SIGINT.
-    run.wait_for("messages written", Duration::from_secs(60));
-    std::thread::sleep(Duration::from_millis(1200));
+    // Run until the bag has split (on a loaded machine that takes longer), then one flush more.
+    let t0 = Instant::now();
+    while !bag.join("run_1.mcap").exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no second part within 120 s:\n{}",
+            run.log()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(1100));
     let (code, stdout, stderr) = run.stop("-INT");
     assert_eq!(code, Some(0), "exit after SIGINT:\n{stderr}");
     let node_counts = reported_counts(&stdout);
