@@ -121,7 +121,7 @@ done
 LOAD_END=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # --- the table --------------------------------------------------------------------------------
-MACHINE="$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores ($(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)), load average $LOAD_START at start, $LOAD_END at end, threads $THREADS"
+MACHINE="$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores ($(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)), load average $LOAD_START at start, $LOAD_END at end, threads $THREADS, OMP_WAIT_POLICY ${OMP_WAIT_POLICY:-unset (libgomp default)}"
 "$PY" - "$RESULTS" "$OUT/peers.csv" "$MACHINE" <<'EOF'
 import json, sys
 from collections import defaultdict
