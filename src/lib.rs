@@ -6,6 +6,7 @@
 //! - [`analysis`]: measurements against references (dam break, hydrostatics), shared by the tests
 //!   and `fluid_bench`.
 //! - [`bag`]: rosbag2 bags in MCAP: recording, reading, recovery of killed recordings, info.
+//! - [`render`]: PNG frames, contact sheets and side-by-side sheets of recorded bags.
 
 // Index loops over the const dimension D (`for k in 0..D`) read as the maths does.
 #![allow(clippy::needless_range_loop)]
@@ -13,6 +14,7 @@
 pub mod analysis;
 pub mod bag;
 pub mod cases;
+pub mod render;
 pub mod robot;
 pub mod ros;
 pub mod scene;

@@ -7,7 +7,7 @@
 //! `ros2 bag play`, `rosbags`, the `mcap` Python reader and Foxglove open any part on its own.
 //!
 //! - [`writer`]: [`BagWriter`], the recorder, flushed on a timer so a kill loses little.
-//! - [`read`]: [`read_messages`], [`read_provenance`].
+//! - [`read`]: [`read_messages`], [`for_each_message`], [`read_provenance`].
 //! - [`recover`](mod@recover): [`recover()`], which rewrites the parts of a killed recording.
 //! - [`info`](mod@info): [`info()`], a human summary.
 //! - [`metadata`]: `metadata.yaml` and the QoS string.
@@ -21,7 +21,9 @@ pub mod writer;
 
 pub use info::{info, BagInfo};
 pub use metadata::{BagSummary, FileStats, Qos, TopicStats};
-pub use read::{bag_files, read_messages, read_provenance, BagMessage, RecordedProvenance};
+pub use read::{
+    bag_files, for_each_message, read_messages, read_provenance, BagMessage, RecordedProvenance,
+};
 pub use recover::{recover, FileReport, RecoverReport};
 pub use schema::msgdef;
 pub use writer::{BagWriter, Provenance, TopicSpec};

@@ -74,6 +74,19 @@ pub(crate) fn read_file(path: &Path) -> anyhow::Result<Vec<u8>> {
 
 /// Every message of one valid `.mcap` file, in file order.
 pub(crate) fn file_messages(path: &Path) -> anyhow::Result<Vec<BagMessage>> {
+    let mut out = Vec::new();
+    file_for_each(path, &mut |m| {
+        out.push(m);
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// Hands each message of one valid `.mcap` file to `f`, in file order.
+fn file_for_each(
+    path: &Path,
+    f: &mut dyn FnMut(BagMessage) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
     let bytes = read_file(path)?;
     let ctx = || {
         format!(
@@ -81,10 +94,9 @@ pub(crate) fn file_messages(path: &Path) -> anyhow::Result<Vec<BagMessage>> {
             path.display()
         )
     };
-    let mut out = Vec::new();
     for m in mcap::MessageStream::new(&bytes).with_context(ctx)? {
         let m = m.with_context(ctx)?;
-        out.push(BagMessage {
+        f(BagMessage {
             topic: m.channel.topic.clone(),
             type_name: m
                 .channel
@@ -95,9 +107,22 @@ pub(crate) fn file_messages(path: &Path) -> anyhow::Result<Vec<BagMessage>> {
             log_time: m.log_time,
             publish_time: m.publish_time,
             data: m.data.into_owned(),
-        });
+        })?;
     }
-    Ok(out)
+    Ok(())
+}
+
+/// Hands every message of a bag to `f`, part after part, each part in file order (the node
+/// writes in log-time order), holding one part in memory rather than the whole bag: for tools
+/// that read large bags once, such as `fluid_node render`. Errors name the file.
+pub fn for_each_message(
+    path: &Path,
+    mut f: impl FnMut(BagMessage) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    for file in bag_files(path)? {
+        file_for_each(&file, &mut f)?;
+    }
+    Ok(())
 }
 
 /// Every message of a bag (see [`bag_files`] for `path`), sorted by log time; the sort is

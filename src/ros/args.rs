@@ -31,7 +31,7 @@ pub enum Command {
     Help,
     /// `fluid_node bag ...`: the arguments after `bag` (a later issue implements them).
     Bag(Vec<String>),
-    /// `fluid_node render ...`: the arguments after `render` (a later issue implements them).
+    /// `fluid_node render ...`: the arguments after `render` (parsed by `main`, run by `render`).
     Render(Vec<String>),
 }
 

@@ -862,7 +862,7 @@ pub fn help_text() -> String {
 usage:
   fluid_node [--ros-args ROS_ARGS... [--]]...
   fluid_node bag recover|info <dir>
-  fluid_node render ...
+  fluid_node render <bag>... --out <dir>   (see fluid_node render --help)
   fluid_node -h | --help
 
 ROS arguments (several --ros-args blocks are allowed):
