@@ -311,7 +311,8 @@ Example: fluid_node render runs/cube_off runs/cube_on --labels \"turbulence off,
         /// non-zero |ω| over the rendered time window of all bags].
         #[arg(long, value_name = "1/S")]
         color_max: Option<f32>,
-        /// Particle disc radius (m) [default: 0.6 × the median particle spacing].
+        /// Particle disc radius (m) [default: 0.75 × the median spacing of the fluid particles,
+        /// and of the body particles for the bodies].
         #[arg(long, value_name = "M")]
         radius: Option<f32>,
         /// The fluid cloud topic [default: the PointCloud2 topic ending in /points].

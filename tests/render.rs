@@ -128,7 +128,8 @@ fn frames_colour_vorticity_and_draw_bodies() {
     );
     // 99th percentile of the non-zero |ω|, and discs from the lattice spacing.
     assert_eq!(report.look.color_max, OMEGA);
-    assert!((report.look.radius - 0.6 * R0).abs() < 1e-4);
+    assert!((report.look.radius - 0.75 * R0).abs() < 1e-4);
+    assert!((report.look.body_radius - 0.75 * R0).abs() < 1e-4);
     let cam = report.look.camera;
     assert_eq!(cam.width, 320);
     for (k, f) in report.frames.iter().enumerate() {
@@ -193,7 +194,10 @@ fn side_by_side_at_matching_times() {
     let panel = (cam.width, cam.height + STRIP);
     for k in 0..4 {
         let img = open(&report.frames[k]);
-        assert_eq!(img.dimensions(), (2 * panel.0 + GAP, STRIP + panel.1));
+        assert_eq!(
+            img.dimensions(),
+            (2 * panel.0 + GAP, STRIP + panel.1 + STRIP)
+        );
         let at = |b: u32, x: f32, z: f32| {
             let (px, py, _) = cam.to_pixel([x, 0.0, z]);
             img.get_pixel(px as u32 + b * (panel.0 + GAP), py as u32 + STRIP)

@@ -113,8 +113,10 @@ impl Camera {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Look {
     pub camera: Camera,
-    /// Disc radius (m).
+    /// Disc radius (m) of the fluid particles.
     pub radius: f32,
+    /// Disc radius (m) of the body particles (bodies are sampled at their own spacing).
+    pub body_radius: f32,
     /// The |ω| (1/s) at the red end of the scale.
     pub color_max: f32,
 }
@@ -142,27 +144,30 @@ fn disc(r: f32) -> Vec<(i32, i32)> {
 pub fn draw_plot(look: &Look, fluid: &[Particle], bodies: &[Particle]) -> RgbImage {
     let cam = &look.camera;
     let mut img = RgbImage::from_pixel(cam.width, cam.height, Rgb(BACKGROUND));
-    let mut splats: Vec<(f32, f32, f32, [u8; 3])> = Vec::with_capacity(fluid.len() + bodies.len());
+    // (nearness, x, y, colour, body?)
+    let mut splats: Vec<(f32, f32, f32, [u8; 3], bool)> =
+        Vec::with_capacity(fluid.len() + bodies.len());
     for p in fluid {
         let (x, y, near) = cam.to_pixel(p.position);
-        let color = if p.kind == KIND_SOLID {
-            BODY
+        if p.kind == KIND_SOLID {
+            splats.push((near, x, y, BODY, true));
         } else {
-            vorticity_color(p.omega, look.color_max)
-        };
-        splats.push((near, x, y, color));
+            splats.push((near, x, y, vorticity_color(p.omega, look.color_max), false));
+        }
     }
     for p in bodies {
         let (x, y, near) = cam.to_pixel(p.position);
-        splats.push((near, x, y, BODY));
+        splats.push((near, x, y, BODY, true));
     }
     // Stable: in a 2D scene (all equally near) bodies stay on top of the fluid.
     splats.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let offsets = disc(look.radius * cam.scale);
+    let fluid_disc = disc(look.radius * cam.scale);
+    let body_disc = disc(look.body_radius * cam.scale);
     let (w, h) = (cam.width as i32, cam.height as i32);
-    for (_, x, y, color) in splats {
+    for (_, x, y, color, body) in splats {
         let (cx, cy) = (x.floor() as i32, y.floor() as i32);
-        for &(dx, dy) in &offsets {
+        let offsets = if body { &body_disc } else { &fluid_disc };
+        for &(dx, dy) in offsets {
             let (px, py) = (cx + dx, cy + dy);
             if px >= 0 && py >= 0 && px < w && py < h {
                 img.put_pixel(px as u32, py as u32, Rgb(color));
@@ -253,6 +258,7 @@ mod tests {
         let look = Look {
             camera: cam,
             radius: 0.2,
+            body_radius: 0.2,
             color_max: 1.0,
         };
         let p = |y: f32, omega: f32| Particle {

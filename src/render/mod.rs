@@ -60,7 +60,8 @@ pub struct RenderOptions {
     pub view: View,
     /// |ω| (1/s) at the red end; `None`: the 99th percentile of the non-zero |ω| of all runs.
     pub color_max: Option<f32>,
-    /// Disc radius (m); `None`: 0.6 × the median particle spacing of the first frame.
+    /// Disc radius (m) of fluid and body particles; `None`: 0.75 × the median particle spacing
+    /// of the first fluid cloud, and of the first body cloud for the bodies.
     pub radius: Option<f32>,
     pub topics: Topics,
     /// Frames on the contact sheet (0: no sheet).
@@ -122,11 +123,12 @@ impl std::fmt::Display for RenderReport {
         }
         write!(
             f,
-            " in {out}, {}×{} px per run, |ω| scale 0..{} 1/s, disc radius {:.4} m",
+            " in {out}, {}×{} px per run, |ω| scale 0..{} 1/s, disc radius {:.4} m (bodies {:.4} m)",
             self.look.camera.width,
             self.look.camera.height + frame::STRIP,
             frame::short(self.look.color_max),
-            self.look.radius
+            self.look.radius,
+            self.look.body_radius
         )?;
         for (label, (points, solid)) in self.labels.iter().zip(&self.topics) {
             write!(
@@ -443,12 +445,21 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
         .map(|k| (max[k] - min[k]).powi(2))
         .sum::<f32>()
         .sqrt();
+    // 0.75 spacings: neighbours' discs overlap, so a lattice, and a lattice turned by 45°,
+    // reads as a continuum, while single particles stay visible.
     let radius = opts.radius.unwrap_or_else(|| {
-        median_spacing(&surveys[0].first_cloud).map_or(diagonal / 400.0, |s| 0.6 * s)
+        median_spacing(&surveys[0].first_cloud).map_or(diagonal / 400.0, |s| 0.75 * s)
     });
     if !(radius > 0.0 && radius.is_finite()) {
         bail!("--radius {radius}: expected a positive length in m");
     }
+    let body_radius = match opts.radius {
+        Some(r) => r,
+        None => surveys
+            .iter()
+            .find_map(|s| median_spacing(&s.first_bodies))
+            .map_or(radius, |s| 0.75 * s),
+    };
     let color_max = match opts.color_max {
         Some(c) if c > 0.0 && c.is_finite() => c,
         Some(c) => bail!("--color-max {c}: expected a positive |ω| in 1/s"),
@@ -462,8 +473,9 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
         }
     };
     let look = Look {
-        camera: Camera::new(opts.view, min, max, radius, opts.width),
+        camera: Camera::new(opts.view, min, max, radius.max(body_radius), opts.width),
         radius,
+        body_radius,
         color_max,
     };
 
@@ -543,7 +555,7 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
                 let row = (0..bags.len())
                     .map(|b| panel(b, k))
                     .collect::<anyhow::Result<Vec<_>>>()?;
-                save(&sheet::side_by_side(&row, &labels), &frames[k])?;
+                save(&sheet::side_by_side(&row, &labels, color_max), &frames[k])?;
                 progress.inc(1);
                 Ok(())
             })
@@ -574,7 +586,7 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
         let (columns, header) = if compare {
             (bags.len(), Some(labels.as_slice()))
         } else {
-            (opts.sheet_columns.max(1), None)
+            (opts.sheet_columns.clamp(1, cells.len().max(1)), None)
         };
         let tile = (look.camera.width / 2).max(64);
         let img = sheet::contact_sheet(&cells, columns, tile, header, color_max);

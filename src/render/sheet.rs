@@ -33,21 +33,25 @@ pub fn blank(width: u32, height: u32, why: &str) -> RgbImage {
     img
 }
 
-/// Panels left to right, each under its label, with a gap between them. Panels of different
-/// sizes are top-aligned.
-pub fn side_by_side(panels: &[RgbImage], labels: &[String]) -> RgbImage {
+/// Panels left to right, each under its label, with a gap between them, and the colour scale
+/// ending at `color_max` along the bottom (narrow panels have no room for their own). Panels
+/// of different sizes are top-aligned.
+pub fn side_by_side(panels: &[RgbImage], labels: &[String], color_max: f32) -> RgbImage {
     let n = panels.len() as u32;
     let width = panels.iter().map(|p| p.width()).sum::<u32>() + GAP * n.saturating_sub(1);
-    let height = STRIP + panels.iter().map(|p| p.height()).max().unwrap_or(0);
+    let height = 2 * STRIP + panels.iter().map(|p| p.height()).max().unwrap_or(0);
     let mut img = RgbImage::from_pixel(width, height, Rgb(GAP_COLOR));
     let mut x = 0i64;
     for (k, p) in panels.iter().enumerate() {
-        let mut column = RgbImage::from_pixel(p.width(), height, Rgb(BACKGROUND));
+        let mut column = RgbImage::from_pixel(p.width(), height - STRIP, Rgb(BACKGROUND));
         imageops::replace(&mut column, &label_strip(p.width(), &labels[k]), 0, 0);
         imageops::replace(&mut column, p, 0, STRIP as i64);
         imageops::replace(&mut img, &column, x, 0);
         x += (p.width() + GAP) as i64;
     }
+    let mut legend = RgbImage::from_pixel(width, STRIP, Rgb(BACKGROUND));
+    draw_legend(&mut legend, 4, width, color_max);
+    imageops::replace(&mut img, &legend, 0, (height - STRIP) as i64);
     img
 }
 
@@ -133,8 +137,8 @@ mod tests {
     #[test]
     fn sizes_add_up() {
         let p = RgbImage::from_pixel(100, 50, Rgb([0, 0, 255]));
-        let s = side_by_side(&[p.clone(), p.clone()], &["off".into(), "on".into()]);
-        assert_eq!(s.dimensions(), (204, 50 + STRIP));
+        let s = side_by_side(&[p.clone(), p.clone()], &["off".into(), "on".into()], 1.0);
+        assert_eq!(s.dimensions(), (204, 50 + 2 * STRIP));
         let cells: Vec<(RgbImage, String)> = (0..5).map(|k| (p.clone(), format!("{k}"))).collect();
         let sheet = contact_sheet(&cells, 2, 60, None, 1.0);
         assert_eq!(sheet.width(), 2 * 60 + 3 * GAP);

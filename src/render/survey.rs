@@ -38,6 +38,8 @@ pub struct BagSurvey {
     pub omega_samples: Vec<f32>,
     /// The first fluid cloud in the window (its spacing sizes the discs).
     pub first_cloud: Vec<Particle>,
+    /// The first body cloud (its spacing sizes the body discs); empty without bodies.
+    pub first_bodies: Vec<Particle>,
 }
 
 #[derive(Default)]
@@ -111,8 +113,8 @@ pub fn survey(bag: &Path, topics: &Topics, window: (u64, u64)) -> anyhow::Result
         if m.type_name != CLOUD_TYPE || m.log_time > window.1 {
             return Ok(());
         }
-        let points = wants_points(&m.topic);
-        if !(points && m.log_time >= window.0) && !wants_solid(&m.topic) {
+        let points = wants_points(&m.topic) && m.log_time >= window.0;
+        if !points && !wants_solid(&m.topic) {
             return Ok(());
         }
         let what = || {
@@ -188,7 +190,8 @@ pub fn survey(bag: &Path, topics: &Topics, window: (u64, u64)) -> anyhow::Result
         );
     };
     let (mut min, mut max) = (fluid.min, fluid.max);
-    if let Some(s) = solid_topic.as_ref().and_then(|s| accs.get(s)) {
+    let solid = solid_topic.as_ref().and_then(|s| accs.remove(s));
+    if let Some(s) = &solid {
         for k in 0..3 {
             min[k] = min[k].min(s.min[k]);
             max[k] = max[k].max(s.max[k]);
@@ -209,6 +212,7 @@ pub fn survey(bag: &Path, topics: &Topics, window: (u64, u64)) -> anyhow::Result
         max,
         omega_samples: fluid.samples,
         first_cloud: fluid.first.unwrap_or_default(),
+        first_bodies: solid.and_then(|s| s.first).unwrap_or_default(),
     })
 }
 

@@ -18,8 +18,10 @@ pub fn text_width(s: &str, scale: u32) -> u32 {
 pub fn draw_text(img: &mut RgbImage, x: i64, y: i64, s: &str, scale: u32, color: [u8; 3]) {
     let scale = scale.max(1) as i64;
     for (i, c) in s.chars().enumerate() {
-        let glyph = BASIC_FONTS
-            .get(c)
+        // font8x8's '|' is a broken bar that reads as ':' at small sizes.
+        let glyph = (c == '|')
+            .then_some([0x18; 8])
+            .or_else(|| BASIC_FONTS.get(c))
             .or_else(|| GREEK_FONTS.get(c))
             .or_else(|| LATIN_FONTS.get(c))
             .or_else(|| BASIC_FONTS.get('?'))
