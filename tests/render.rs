@@ -296,3 +296,80 @@ fn binary_renders_and_names_the_bag_in_errors() {
     assert!(!o.status.success() && stderr.contains("/nope"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A 3D bag: two 20×20 layers of fluid in x–z, the strongly rotating one at y = 0 and the calm
+/// one at y = 0.1 (with `layers` > 2 the calm layers fill the space between), as `clouds` clouds
+/// at 10 Hz.
+fn make_bag_3d(dir: &Path, layers: usize, clouds: u64) -> PathBuf {
+    let mut w = BagWriter::create(dir, 0, &Provenance::default()).expect("bag");
+    w.add_topic(&TopicSpec {
+        name: "/fluid_node/points".into(),
+        type_name: "sensor_msgs/msg/PointCloud2".into(),
+        qos: Qos {
+            reliable: true,
+            transient_local: false,
+            depth: 10,
+        },
+    })
+    .expect("topic");
+    let mut fluid = vec![];
+    for l in 0..layers {
+        let y = l as f32 * 0.1 / (layers - 1).max(1) as f32;
+        let omega = if l == 0 { OMEGA } else { 0.0 };
+        fluid.extend(patch(0.0, 0.0, omega, KIND_FLUID).into_iter().map(|mut p| {
+            p.position[1] = y;
+            p
+        }));
+    }
+    for i in 0..clouds {
+        let t = i * 100_000_000;
+        w.write("/fluid_node/points", t, &cloud(&fluid, t))
+            .expect("write");
+    }
+    w.finish().expect("finish");
+    dir.to_path_buf()
+}
+
+#[test]
+fn projects_3d_clouds_nearest_in_front() {
+    let dir = scratch("render_3d");
+    let bag = make_bag_3d(&dir.join("bag"), 2, 2);
+    let mut opts = options(dir.join("out"));
+    opts.radius = Some(0.006);
+    // Looking along +y from y < 0: the strongly rotating layer at y = 0 is in front.
+    let report = render(std::slice::from_ref(&bag), &opts).expect("render");
+    assert_eq!(report.topics[0].1, None, "no bodies");
+    let img = open(&report.frames[1]);
+    assert_eq!(pixel(&img, &report, 0.09, 0.09), rd_yl_bu(1.0));
+    // Seen from +x (y to the right) both layers show, side by side.
+    opts.view = fluid_node::render::View::Yz;
+    let report = render(&[bag], &opts).expect("render");
+    let img = open(&report.frames[0]);
+    let at = |y: f32| {
+        let (px, py, _) = report.look.camera.to_pixel([0.09, y, 0.09]);
+        img.get_pixel(px as u32, py as u32).0
+    };
+    assert_eq!(at(0.0), rd_yl_bu(1.0));
+    assert_eq!(at(0.1), rd_yl_bu(0.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Timing of a dolphin3d-sized render (100k particles, 20 clouds, 960 px); prints figures,
+/// asserts nothing about time. `cargo test --release --test tests render_timing -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn render_timing_100k_particles() {
+    let dir = scratch("render_timing");
+    let bag = make_bag_3d(&dir.join("bag"), 250, 20);
+    let t0 = std::time::Instant::now();
+    let report = render(&[bag], &options(dir.join("out"))).expect("render");
+    println!(
+        "{} frames of 100k particles in {:.2} s ({:.0} ms a frame, {} threads)",
+        report.frames.len(),
+        t0.elapsed().as_secs_f64(),
+        1e3 * t0.elapsed().as_secs_f64() / report.frames.len() as f64,
+        rayon::current_num_threads()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
