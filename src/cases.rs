@@ -81,6 +81,12 @@ pub const CASES: &[Case] = &[
         scene: include_str!("../config/cube_flow3d.yaml"),
         measure: Measure::Wake,
     },
+    Case {
+        name: "square_stream2d",
+        description: "a deformable square (shape matching, pinned at its centre) in a 0.5 m/s periodic stream, ~1.7k fluid particles: the sweep's shape-matching stability map",
+        scene: include_str!("../config/square_stream2d.yaml"),
+        measure: Measure::None,
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Case> {

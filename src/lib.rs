@@ -6,6 +6,7 @@
 //! - [`analysis`]: measurements against references (dam break, hydrostatics), shared by the tests
 //!   and `fluid_bench`.
 //! - [`bag`]: rosbag2 bags in MCAP: recording, reading, recovery of killed recordings, info.
+//! - [`sweep`]: `fluid_bench sweep`, grids of case runs into a CSV and charts (a tool layer: files).
 
 // Index loops over the const dimension D (`for k in 0..D`) read as the maths does.
 #![allow(clippy::needless_range_loop)]
@@ -17,3 +18,4 @@ pub mod robot;
 pub mod ros;
 pub mod scene;
 pub mod sim;
+pub mod sweep;

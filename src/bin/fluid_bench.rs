@@ -1,5 +1,8 @@
 //! fluid_bench: runs a case and prints its figures as JSON, one object per run and a summary last.
 //! Figures, never pass/fail on time. Progress goes to stderr.
+//!
+//! `fluid_bench sweep <spec.yaml> --out <dir>` (or `--quick`) runs a grid of cases into a CSV and
+//! charts: see `fluid_node::sweep`.
 
 use anyhow::Context;
 use clap::Parser;
@@ -46,6 +49,42 @@ struct Args {
     set: Vec<String>,
 }
 
+/// `fluid_bench sweep`: its own arguments, so `fluid_bench <case>` keeps its shape.
+#[derive(Parser, Debug)]
+#[command(
+    name = "fluid_bench sweep",
+    about = "run a grid of cases (a sweep spec) into <out>/runs.csv, charts (PNG, SVG) and summary.json"
+)]
+struct SweepArgs {
+    /// The sweep spec (YAML; see config/sweeps/).
+    #[arg(required_unless_present = "quick", conflicts_with = "quick")]
+    spec: Option<std::path::PathBuf>,
+    /// Run the built-in quick spec (config/sweeps/quick.yaml): small cells, the whole pipeline.
+    #[arg(long)]
+    quick: bool,
+    /// Output directory (created).
+    #[arg(long)]
+    out: std::path::PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    no_progress: bool,
+}
+
+fn sweep(args: SweepArgs) -> anyhow::Result<()> {
+    use fluid_node::sweep::{self, spec::Spec};
+    let spec = match &args.spec {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            Spec::from_yaml(&text, &path.display().to_string())?
+        }
+        None => Spec::from_yaml(sweep::spec::QUICK, "config/sweeps/quick.yaml")?,
+    };
+    let summary = sweep::run(&spec, &args.out, !args.no_progress)?;
+    println!("{summary}");
+    Ok(())
+}
+
 fn parse_on_off(s: &str) -> Result<bool, String> {
     match s {
         "on" => Ok(true),
@@ -79,6 +118,10 @@ fn main() {
 }
 
 fn run() -> anyhow::Result<()> {
+    // A first word `sweep` is the subcommand (no case has that name).
+    if std::env::args().nth(1).as_deref() == Some("sweep") {
+        return sweep(SweepArgs::parse_from(std::env::args().skip(1)));
+    }
     let args = Args::parse();
     if args.list {
         for c in cases::CASES {

@@ -710,6 +710,20 @@ fn set_dotted(root: &mut serde_yaml::Value, key: &str, v: serde_yaml::Value) -> 
         if p.is_empty() {
             return Err("empty component in dotted name".into());
         }
+        // A number indexes a list (`bodies.0.msm.alpha`): sweeps vary one body's settings.
+        if let (true, Ok(k)) = (cur.is_sequence(), p.parse::<usize>()) {
+            let seq = cur.as_sequence_mut().expect("a sequence");
+            let len = seq.len();
+            let item = seq.get_mut(k).ok_or_else(|| {
+                format!("'{}' has {len} entries, no index {k}", parts[..i].join("."))
+            })?;
+            if i + 1 == parts.len() {
+                *item = v;
+                return Ok(());
+            }
+            cur = item;
+            continue;
+        }
         if cur.is_null() {
             *cur = serde_yaml::Value::Mapping(Default::default());
         }
@@ -807,5 +821,27 @@ mod tests {
         let e = Scene::from_yaml(MIN, "scene.yaml", &[("fluid.spacing.x".into(), "1".into())])
             .unwrap_err();
         assert_eq!(e.field, "fluid.spacing.x");
+    }
+
+    #[test]
+    fn dotted_overrides_index_lists() {
+        let two = format!("{MIN}fluid_blocks: [{{min: [0, 0], max: [0.5, 0.5]}}, {{min: [0.6, 0], max: [0.9, 0.5]}}]\n");
+        let two = two.replacen("fluid_blocks: [{min: [0, 0], max: [0.5, 0.5]}]\n", "", 1);
+        let s = Scene::from_yaml(
+            &two,
+            "scene.yaml",
+            &[("fluid_blocks.1.max".into(), "[0.8, 0.4]".into())],
+        )
+        .unwrap();
+        assert_eq!(s.fluid_blocks[0].max, vec![0.5, 0.5]);
+        assert_eq!(s.fluid_blocks[1].max, vec![0.8, 0.4]);
+        let e = Scene::from_yaml(
+            &two,
+            "scene.yaml",
+            &[("fluid_blocks.2.max".into(), "[1, 1]".into())],
+        )
+        .unwrap_err();
+        assert_eq!(e.field, "fluid_blocks.2.max");
+        assert!(e.message.contains("no index 2"), "{e}");
     }
 }
