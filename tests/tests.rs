@@ -11,5 +11,6 @@ mod node_dds;
 mod node_inputs;
 mod node_services;
 mod robot;
+mod sweep;
 mod turbulence;
 mod util;
