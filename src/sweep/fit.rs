@@ -25,7 +25,7 @@ mod tests {
 
     #[test]
     fn recovers_an_exact_power_law() {
-        let p: Vec<(f64, f64)> = [1e4, 3e4, 1e5]
+        let p: Vec<(f64, f64)> = [1e4f64, 3e4, 1e5]
             .iter()
             .map(|&x| (x, 2.0 * x.powf(1.2)))
             .collect();

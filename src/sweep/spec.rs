@@ -186,13 +186,13 @@ impl Spec {
         for m in &self.stability {
             case(&m.case, &format!("stability '{}'", m.name))?;
             variants(&m.variants, &format!("stability '{}' variants", m.name))?;
-            if m.dt.is_empty() || m.dt.iter().any(|&d| !(d > 0.0)) {
+            if m.dt.is_empty() || m.dt.iter().any(|&d| !(d.is_finite() && d > 0.0)) {
                 return Err(format!(
                     "stability '{}': dt must list positive steps (s)",
                     m.name
                 ));
             }
-            if !(m.duration > 0.0) {
+            if !(m.duration.is_finite() && m.duration > 0.0) {
                 return Err(format!(
                     "stability '{}': duration must be positive (s)",
                     m.name
