@@ -2,7 +2,8 @@
 # made deformable by shape matching (Müller et al. 2005) and pinned at its centre, so the stream
 # loads it without carrying it away, in a 0.5 m/s stream periodic along x, no gravity. Small on
 # purpose (about 1,700 fluid particles): `fluid_bench sweep` runs it once per shape-matching α
-# (`bodies.0.msm.alpha`) and Δt for the stability map. Δt is CFL-limited unless a sweep fixes it.
+# (`bodies.0.msm.alpha`) and Δt for the stability map. Δt 0.5 ms: at 2 ms the guard trips by
+# t = 0.1 s for α = 0.1, 0.5 and 1 (measured), as for the pinned bar of tests/bodies.rs.
 dim: 2
 fluid:
   spacing: 0.01
@@ -13,7 +14,7 @@ solver:
   method: pcisph
   eta: 0.002
 time:
-  dt: 0.002
+  dt: 0.0005
   cfl: 0.4
   duration: 0.3
   max_speed: 10

@@ -49,7 +49,7 @@ stability:
   - name: square_stream2d
     case: square_stream2d
     duration: 0.3
-    dt: [0.0005, 0.001, 0.002, 0.004, 0.008]
+    dt: [0.00025, 0.0005, 0.001, 0.002, 0.004]
     variants:
       - {name: "α = 0.1", set: {bodies.0.msm.alpha: 0.1}}
       - {name: "α = 0.2", set: {bodies.0.msm.alpha: 0.2}}

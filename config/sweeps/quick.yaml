@@ -37,8 +37,7 @@ stability:
   - name: square_stream2d
     case: square_stream2d
     duration: 0.05
-    dt: [0.001, 0.004]
-    particles: [600]
+    dt: [0.0005, 0.001, 0.004]
     variants:
       - {name: "α = 0.1", set: {bodies.0.msm.alpha: 0.1}}
       - {name: "α = 0.5", set: {bodies.0.msm.alpha: 0.5}}
@@ -46,6 +45,6 @@ stability:
 scaling:
   case: dambreak3d
   particles: [2000, 4000, 8000]
-  steps: 5
-  warmup_steps: 2
+  steps: 10
+  warmup_steps: 3
   threads: [1, 2]

@@ -68,8 +68,24 @@ fn log_range(vals: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
         return 1.0..10.0;
     }
     // plotters labels a log axis from the first power of ten in range: start at one.
+    // Just below it: the axis starts its labels at the first power of ten ≥ the start, and
+    // 10^floor(log10 x) can round to a hair above the power.
     let lo = 10f64.powf((lo / 1.3).log10().floor());
-    lo..(hi * 1.3).max(lo * 10.0)
+    lo * 0.999..(hi * 1.3).max(lo * 10.0)
+}
+
+/// A log-axis tick label, for mantissas 1, 2 and 5 only: the axis puts a grid line at every
+/// 1..9 × 10^k, and labelling all of them overlaps.
+fn log_tick(v: &f64) -> String {
+    let m = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|t| (m - t).abs() < 1e-6 * t)
+    {
+        tick(v)
+    } else {
+        String::new()
+    }
 }
 
 /// A tick label: plain decimals where short, else scientific.
@@ -151,8 +167,8 @@ fn draw_accuracy<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("wall seconds per simulated second")
         .y_desc(error)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
+        .x_label_formatter(&log_tick)
+        .y_label_formatter(&log_tick)
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 16))
         .draw()?;
@@ -305,8 +321,8 @@ fn draw_lines<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, l: &Lines) -> D
                 .configure_mesh()
                 .x_desc(l.x_desc)
                 .y_desc(l.y_desc)
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
+                .x_label_formatter(&|v| if l.log_x { log_tick(v) } else { tick(v) })
+                .y_label_formatter(&log_tick)
                 .label_style((FONT, 14))
                 .axis_desc_style((FONT, 16))
                 .draw()?;
