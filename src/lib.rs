@@ -7,6 +7,7 @@
 //!   and `fluid_bench`.
 //! - [`bag`]: rosbag2 bags in MCAP: recording, reading, recovery of killed recordings, info.
 //! - [`render`]: PNG frames, contact sheets and side-by-side sheets of recorded bags.
+//! - [`sweep`]: `fluid_bench sweep`, grids of case runs into a CSV and charts (a tool layer: files).
 
 // Index loops over the const dimension D (`for k in 0..D`) read as the maths does.
 #![allow(clippy::needless_range_loop)]
@@ -19,3 +20,4 @@ pub mod robot;
 pub mod ros;
 pub mod scene;
 pub mod sim;
+pub mod sweep;

@@ -12,5 +12,6 @@ mod node_inputs;
 mod node_services;
 mod render;
 mod robot;
+mod sweep;
 mod turbulence;
 mod util;
