@@ -22,6 +22,11 @@ pub enum Measure {
     Leak,
     /// Turbulence behind the first body in a stream along +x: wake_fraction at the end.
     Wake,
+    /// The first body: how far it moved, how much it deformed (shape matching: distance of its
+    /// particles from their best-fit rigid placement), and the turbulence behind it, "behind"
+    /// taken along the mean flow relative to the body (a swimmer in still water, a held body in
+    /// a stream).
+    Body,
     None,
 }
 
@@ -81,6 +86,30 @@ pub const CASES: &[Case] = &[
         scene: include_str!("../config/cube_flow3d.yaml"),
         measure: Measure::Wake,
     },
+    Case {
+        name: "propeller2d",
+        description: "paper Fig. 6, 2D: a deformable propeller (urdf/propeller.urdf's y = 0 section) held at its hub in a 0.5 m/s periodic stream, r0 = 0.008 m, dt 1 ms, ~6k fluid particles, 1 s; body displacement, deformation and wake (--turbulence on|off)",
+        scene: include_str!("../config/propeller2d.yaml"),
+        measure: Measure::Body,
+    },
+    Case {
+        name: "dolphin3d",
+        description: "paper Fig. 7: a 1.2 m dolphin-like body (urdf/dolphin.urdf) swims at 1 m/s across a pool, tail joint ±0.3 rad at 2 Hz, r0 = 0.02 m, ~100k fluid + 3k solid particles, 1.2 s; turbulence and dissipation on (--dissipation off for the comparison)",
+        scene: include_str!("../config/dolphin3d.yaml"),
+        measure: Measure::Body,
+    },
+    Case {
+        name: "elastic_bar2d",
+        description: "paper Fig. 1 a/c, 2D: an upright elastic bar (urdf/elastic_bar.urdf) towed at 0.5 m/s by its top through a pool, r0 = 0.008 m, dt 1 ms, 1 s; deformation and wake (--turbulence off for Fig. 1 a)",
+        scene: include_str!("../config/elastic_bar2d.yaml"),
+        measure: Measure::Body,
+    },
+    Case {
+        name: "elastic_bar3d",
+        description: "paper Fig. 1 a/c, 3D: an upright elastic bar (urdf/elastic_bar.urdf) towed at 0.5 m/s by its top through a pool, r0 = 0.01 m, 1 s; deformation and wake (--turbulence off for Fig. 1 a)",
+        scene: include_str!("../config/elastic_bar3d.yaml"),
+        measure: Measure::Body,
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Case> {
@@ -100,6 +129,9 @@ pub struct RunOptions {
     /// Turbulence on or off (`turbulence.enabled`); on adds a default section if the scene has
     /// none.
     pub turbulence: Option<bool>,
+    /// The turbulence's dissipation stage on or off (`turbulence.dissipation`); an error when
+    /// the scene runs without turbulence.
+    pub dissipation: Option<bool>,
     /// Further dotted scene overrides (key, YAML value).
     pub overrides: Vec<(String, String)>,
 }
@@ -114,6 +146,15 @@ impl Case {
         }
         if let Some(t) = opts.turbulence {
             overrides.push(("turbulence.enabled".into(), t.to_string()));
+        }
+        if let Some(d) = opts.dissipation {
+            let base = Scene::from_yaml(self.scene, &file, &overrides)?;
+            anyhow::ensure!(
+                base.turbulence.as_ref().is_some_and(|t| t.enabled),
+                "--dissipation: case '{}' runs without turbulence (add --turbulence on)",
+                self.name
+            );
+            overrides.push(("turbulence.dissipation".into(), d.to_string()));
         }
         if let Some(n) = opts.particles {
             anyhow::ensure!(n > 0, "--particles must be positive");
@@ -202,6 +243,7 @@ fn run_world<const D: usize>(
     let mut max_iteration_hits = 0u64;
     let mut buoyancy = BuoyancyAverager::default();
     let mut leak = LeakTracker::new(plate_half(w).0, plate_half(w).1);
+    let start = w.bodies.list.first().map(|b| (b.com_world(), w.time()));
     if case.measure == Measure::Leak {
         leak.update(w, 0);
     }
@@ -332,7 +374,78 @@ fn run_world<const D: usize>(
             );
             out.insert("turbulence".into(), json!(w.turbulence().is_some()));
         }
+        Measure::Body => {
+            if let (Some(b), Some((c0, t0))) = (w.bodies.list.first(), start) {
+                body_figures(w, b, &c0, t0, &mut out);
+            }
+        }
         _ => {}
     }
     Ok(out)
+}
+
+/// The JSON fields of [`Measure::Body`] for body `b`, whose centre of mass was at `c0` at time
+/// `t0`.
+fn body_figures<const D: usize>(
+    w: &World<D>,
+    b: &crate::sim::bodies::Body,
+    c0: &nalgebra::Vector3<f64>,
+    t0: f64,
+    out: &mut Map<String, Value>,
+) {
+    use crate::sim::bodies::to_sim;
+    let c = b.com_world();
+    let d = c - c0;
+    out.insert("body_particles".into(), json!(b.range.len()));
+    out.insert("body_displacement".into(), json!([d.x, d.y, d.z]));
+    out.insert("body_travel".into(), json!(d.norm()));
+    out.insert("deformable".into(), json!(b.deformable.is_some()));
+    // Deformation: each particle's distance from where the best-fit rigid motion (the body's
+    // pose) puts it; zero for a rigid body.
+    let dev: Vec<f64> = b
+        .particle_positions()
+        .iter()
+        .zip(&b.local)
+        .map(|(x, l)| (x - (b.pose * nalgebra::Point3::from(*l)).coords).norm())
+        .collect();
+    let n = dev.len().max(1) as f64;
+    let rms = (dev.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    out.insert("deformation_rms".into(), json!(rms));
+    out.insert(
+        "deformation_max".into(),
+        json!(dev.iter().copied().fold(0.0, f64::max)),
+    );
+    out.insert("fluid_max_speed".into(), json!(w.last.max_speed));
+    out.insert("turbulence".into(), json!(w.turbulence().is_some()));
+    out.insert(
+        "dissipation".into(),
+        json!(w.params.turbulence.as_ref().map(|t| t.dissipation)),
+    );
+    out.insert(
+        "vortex_particles".into(),
+        json!(w.turbulence().map_or(0, |t| t.vortex_count())),
+    );
+    out.insert(
+        "total_vorticity".into(),
+        json!(turbulence::total_vorticity(w)),
+    );
+    // The flow relative to the body: the fluid's mean velocity less the body's mean velocity
+    // over the run.
+    let elapsed = w.time() - t0;
+    let u_body = if elapsed > 0.0 {
+        to_sim::<D>(&(d / elapsed))
+    } else {
+        crate::sim::Vect::<D>::zeros()
+    };
+    let u_fluid = w
+        .fluid
+        .v
+        .iter()
+        .fold(crate::sim::Vect::<D>::zeros(), |a, v| a + v)
+        / w.fluid.len().max(1) as crate::sim::Real;
+    let rel = u_fluid - u_body;
+    let wake = (rel.norm() > 0.0)
+        .then(|| turbulence::wake_fraction(w, &to_sim::<D>(&c), &rel.normalize()))
+        .flatten();
+    out.insert("wake_fraction".into(), json!(wake));
 }

@@ -10,6 +10,7 @@ mod node_bag;
 mod node_dds;
 mod node_inputs;
 mod node_services;
+mod paper_scenes;
 mod robot;
 mod turbulence;
 mod util;

@@ -32,6 +32,10 @@ struct Args {
     /// Solid-induced turbulence on or off (default: as the case's scene says, on for cube_flow*).
     #[arg(long, value_parser = parse_on_off)]
     turbulence: Option<bool>,
+    /// The turbulence's artificial dissipation (paper IV-D) on or off (default: as the case's
+    /// scene says, on for dolphin3d); an error for a case run without turbulence.
+    #[arg(long, value_parser = parse_on_off)]
+    dissipation: Option<bool>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -112,6 +116,7 @@ fn run() -> anyhow::Result<()> {
         warmup_steps: args.warmup_steps,
         method: args.method,
         turbulence: args.turbulence,
+        dissipation: args.dissipation,
         overrides,
     };
     let mut medians = Vec::new();

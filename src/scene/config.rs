@@ -713,6 +713,23 @@ fn set_dotted(root: &mut serde_yaml::Value, key: &str, v: serde_yaml::Value) -> 
         if cur.is_null() {
             *cur = serde_yaml::Value::Mapping(Default::default());
         }
+        // A list element by index (`bodies.0.msm.alpha`): lists are not created, only entered.
+        if cur.is_sequence() {
+            let seq = cur.as_sequence_mut().expect("a sequence");
+            let n = seq.len();
+            let k: usize = p
+                .parse()
+                .map_err(|_| format!("'{}' is a list: expected an index", parts[..i].join(".")))?;
+            let item = seq.get_mut(k).ok_or_else(|| {
+                format!("'{}' has {n} entries: no index {k}", parts[..i].join("."))
+            })?;
+            if i + 1 == parts.len() {
+                *item = v;
+                return Ok(());
+            }
+            cur = item;
+            continue;
+        }
         let map = cur
             .as_mapping_mut()
             .ok_or_else(|| format!("'{}' is not a section", parts[..i].join(".")))?;
@@ -807,5 +824,16 @@ mod tests {
         let e = Scene::from_yaml(MIN, "scene.yaml", &[("fluid.spacing.x".into(), "1".into())])
             .unwrap_err();
         assert_eq!(e.field, "fluid.spacing.x");
+    }
+
+    #[test]
+    fn dotted_overrides_index_lists() {
+        let o = |k: &str, v: &str| vec![(k.to_string(), v.to_string())];
+        let s = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.0.max", "[0.5, 0.25]")).unwrap();
+        assert_eq!(s.fluid_blocks[0].max, vec![0.5, 0.25]);
+        let e = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.1.max", "[1, 1]")).unwrap_err();
+        assert!(e.message.contains("no index 1"), "{e}");
+        let e = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.a", "1")).unwrap_err();
+        assert!(e.message.contains("expected an index"), "{e}");
     }
 }

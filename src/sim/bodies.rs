@@ -123,6 +123,10 @@ pub struct Body {
     pub deformable: Option<Deformable>,
     /// The pose the drive gives at the end of the current step (kinematic bodies).
     next_pose: Isometry3<f64>,
+    /// Deformable bodies: the drive's own frame, which holds the pinned particles. Kept apart
+    /// from `pose` (the best fit of all particles): a fixed or twist drive stepped from the best
+    /// fit would let the pinned particles drift with the fluid's push on the body.
+    drive_pose: Isometry3<f64>,
 }
 
 impl Body {
@@ -155,6 +159,7 @@ impl Body {
             wrench: Wrench::default(),
             deformable: None,
             next_pose: pose,
+            drive_pose: pose,
         }
     }
 
@@ -177,13 +182,18 @@ impl Body {
     }
 
     fn pose_at_end_of_step(&self, t: f64, dt: f64) -> Isometry3<f64> {
+        self.drive_from(&self.pose, t, dt)
+    }
+
+    /// The drive's pose at t + dt, stepped from `base` at t (fixed and twist drives).
+    fn drive_from(&self, base: &Isometry3<f64>, t: f64, dt: f64) -> Isometry3<f64> {
         match &self.drive {
-            Drive::Fixed => self.pose,
+            Drive::Fixed => *base,
             Drive::Twist { linear, angular } => {
                 let rot = UnitQuaternion::from_scaled_axis(angular * dt);
                 Isometry3::from_parts(
-                    Translation3::from(self.pose.translation.vector + linear * dt),
-                    rot * self.pose.rotation,
+                    Translation3::from(base.translation.vector + linear * dt),
+                    rot * base.rotation,
                 )
             }
             Drive::Trajectory(f) => f(t + dt),
@@ -384,7 +394,11 @@ impl Bodies {
                     integrate_rigid(b, fluid_f, fluid_t, g, domain, &obstacles, r0, dt, planar);
                 }
                 BodyKind::Deformable => {
-                    let frame = self.list[i].pose_at_end_of_step(t, dt);
+                    let frame = {
+                        let b = &self.list[i];
+                        b.drive_from(&b.drive_pose, t, dt)
+                    };
+                    self.list[i].drive_pose = frame;
                     let obstacles = obstacle_points(&others, i, r0);
                     let b = &mut self.list[i];
                     let r = b.range.clone();
