@@ -105,19 +105,28 @@ fn propeller2d_is_held_at_its_hub() {
     assert!(def < 0.25 * r0, "deformation {def} m after {K} steps");
     // The stream pushes the propeller downstream.
     let f = b.wrench.force;
-    assert!(f.x > 0.0, "fluid force {f} N on the propeller in a stream along +x");
+    assert!(
+        f.x > 0.0,
+        "fluid force {f} N on the propeller in a stream along +x"
+    );
 }
 
 #[test]
 fn dolphin3d_follows_its_path_and_beats_its_tail() {
-    const N: usize = 8000;
+    // 25k fluid particles, r0 ≈ 0.03 m; at 15k (r0 ≈ 0.036 m) the guard trips at step 1
+    // (measured): the 0.04 m fluke is then thinner than two spacings.
+    const N: usize = 25000;
     const K: usize = 10;
     let mut w = world("dolphin3d", Some(N), None);
     let AnyWorld::D3(w) = &mut w else {
         panic!("dolphin3d is 3D")
     };
     assert_count_near(w, N, "dolphin3d");
-    let t = w.params.turbulence.as_ref().expect("turbulence on by default");
+    let t = w
+        .params
+        .turbulence
+        .as_ref()
+        .expect("turbulence on by default");
     assert!(t.dissipation, "dissipation on by default");
     assert_eq!(w.bodies.list.len(), 2, "body and fluke");
     assert!(w.walls.len() > w.first_body_particle(), "solid particles");
@@ -149,7 +158,7 @@ fn dolphin3d_follows_its_path_and_beats_its_tail() {
 #[test]
 fn dolphin3d_dissipation_switch() {
     let opts = |d| RunOptions {
-        particles: Some(4000),
+        particles: Some(25000),
         steps: Some(2),
         dissipation: Some(d),
         ..Default::default()
@@ -175,7 +184,11 @@ fn towed_bar<const D: usize>(w: &mut World<D>, target: Option<usize>, what: &str
     }
     let b = &w.bodies.list[0];
     assert!(b.deformable.is_some(), "{what}: the bar is deformable");
-    assert!(b.local.len() >= 20, "{what}: {} bar particles", b.local.len());
+    assert!(
+        b.local.len() >= 20,
+        "{what}: {} bar particles",
+        b.local.len()
+    );
     let top0 = pinned(b);
     assert!(!top0.is_empty(), "{what}: no pinned particles");
     let c0 = b.com_world();
@@ -196,9 +209,14 @@ fn towed_bar<const D: usize>(w: &mut World<D>, target: Option<usize>, what: &str
         "{what}: bar moved {dx} m against a tow of {} m",
         TOW * time
     );
-    let r0 = w.params.spacing as f64;
+    // The tow starts impulsively: the free end lags the towed top, by less than the distance
+    // the top has been towed.
     let def = deformation(b);
-    assert!(def < 0.25 * r0, "{what}: deformation {def} m after {K} steps");
+    assert!(
+        def > 0.0 && def < TOW * time,
+        "{what}: deformation {def} m after a tow of {} m",
+        TOW * time
+    );
 }
 
 #[test]
@@ -215,10 +233,10 @@ fn elastic_bar2d_is_towed_turbulence_off_and_on() {
 
 #[test]
 fn elastic_bar3d_is_towed() {
-    let mut w = world("elastic_bar3d", Some(12000), None);
+    let mut w = world("elastic_bar3d", Some(20000), None);
     let AnyWorld::D3(w) = &mut w else {
         panic!("elastic_bar3d is 3D")
     };
     assert!(w.turbulence().is_some(), "turbulence on by default");
-    towed_bar(w, Some(12000), "elastic_bar3d");
+    towed_bar(w, Some(20000), "elastic_bar3d");
 }

@@ -829,9 +829,11 @@ mod tests {
     #[test]
     fn dotted_overrides_index_lists() {
         let o = |k: &str, v: &str| vec![(k.to_string(), v.to_string())];
-        let s = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.0.max", "[0.5, 0.25]")).unwrap();
+        let s =
+            Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.0.max", "[0.5, 0.25]")).unwrap();
         assert_eq!(s.fluid_blocks[0].max, vec![0.5, 0.25]);
-        let e = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.1.max", "[1, 1]")).unwrap_err();
+        let e =
+            Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.1.max", "[1, 1]")).unwrap_err();
         assert!(e.message.contains("no index 1"), "{e}");
         let e = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.a", "1")).unwrap_err();
         assert!(e.message.contains("expected an index"), "{e}");
