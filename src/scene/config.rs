@@ -710,12 +710,18 @@ fn set_dotted(root: &mut serde_yaml::Value, key: &str, v: serde_yaml::Value) -> 
         if p.is_empty() {
             return Err("empty component in dotted name".into());
         }
-        // A number indexes a list (`bodies.0.msm.alpha`): sweeps vary one body's settings.
-        if let (true, Ok(k)) = (cur.is_sequence(), p.parse::<usize>()) {
+        if cur.is_null() {
+            *cur = serde_yaml::Value::Mapping(Default::default());
+        }
+        // A list element by index (`bodies.0.msm.alpha`): lists are not created, only entered.
+        if cur.is_sequence() {
             let seq = cur.as_sequence_mut().expect("a sequence");
-            let len = seq.len();
+            let n = seq.len();
+            let k: usize = p
+                .parse()
+                .map_err(|_| format!("'{}' is a list: expected an index", parts[..i].join(".")))?;
             let item = seq.get_mut(k).ok_or_else(|| {
-                format!("'{}' has {len} entries, no index {k}", parts[..i].join("."))
+                format!("'{}' has {n} entries: no index {k}", parts[..i].join("."))
             })?;
             if i + 1 == parts.len() {
                 *item = v;
@@ -723,9 +729,6 @@ fn set_dotted(root: &mut serde_yaml::Value, key: &str, v: serde_yaml::Value) -> 
             }
             cur = item;
             continue;
-        }
-        if cur.is_null() {
-            *cur = serde_yaml::Value::Mapping(Default::default());
         }
         let map = cur
             .as_mapping_mut()
@@ -825,6 +828,15 @@ mod tests {
 
     #[test]
     fn dotted_overrides_index_lists() {
+        let o = |k: &str, v: &str| vec![(k.to_string(), v.to_string())];
+        let s =
+            Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.0.max", "[0.5, 0.25]")).unwrap();
+        assert_eq!(s.fluid_blocks[0].max, vec![0.5, 0.25]);
+        let e =
+            Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.1.max", "[1, 1]")).unwrap_err();
+        assert!(e.message.contains("no index 1"), "{e}");
+        let e = Scene::from_yaml(MIN, "scene.yaml", &o("fluid_blocks.a", "1")).unwrap_err();
+        assert!(e.message.contains("expected an index"), "{e}");
         let two = format!("{MIN}fluid_blocks: [{{min: [0, 0], max: [0.5, 0.5]}}, {{min: [0.6, 0], max: [0.9, 0.5]}}]\n");
         let two = two.replacen("fluid_blocks: [{min: [0, 0], max: [0.5, 0.5]}]\n", "", 1);
         let s = Scene::from_yaml(
