@@ -354,7 +354,7 @@ fn wrenches_are_thread_independent() {
 
 /// A bar pinned at its foot in a 1 m/s stream (periodic tank, no gravity) bends downstream.
 #[test]
-#[ignore = "fails: the guard trips at step 14 when the 1 m/s stream meets the deformable bar; open in issue 3"]
+#[ignore = "fails: the guard trips at step 6 (75.9 m/s) when the 1 m/s stream meets the deformable bar, now that its pinned particles are truly held by the drive (step 14 before); open in issue 3"]
 fn pinned_bar_bends_downstream() {
     let yaml = "dim: 2
 fluid: {spacing: 0.005, viscosity: 0.01}
