@@ -327,6 +327,10 @@ Example: fluid_node render runs/cube_off runs/cube_on --labels \"turbulence off,
         /// Columns of a one-run contact sheet.
         #[arg(long, value_name = "C", default_value_t = 4)]
         columns: usize,
+        /// Draw bodies over the fluid whatever their depth: a body submerged in a 3D scene is
+        /// otherwise hidden by the water in front of it.
+        #[arg(long)]
+        bodies_on_top: bool,
         /// No progress bar.
         #[arg(short, long)]
         quiet: bool,
@@ -357,6 +361,7 @@ Example: fluid_node render runs/cube_off runs/cube_on --labels \"turbulence off,
         },
         sheet_frames: a.sheet,
         sheet_columns: a.columns,
+        bodies_on_top: a.bodies_on_top,
         progress: !a.quiet,
     };
     let report = render(&a.bags, &opts)?;

@@ -119,6 +119,8 @@ pub struct Look {
     pub body_radius: f32,
     /// The |ω| (1/s) at the red end of the scale.
     pub color_max: f32,
+    /// Draw bodies over all fluid (a submerged 3D body is otherwise hidden by the water around it).
+    pub bodies_on_top: bool,
 }
 
 /// Pixel offsets of a disc of radius `r` px (at least the centre pixel).
@@ -157,6 +159,11 @@ pub fn draw_plot(look: &Look, fluid: &[Particle], bodies: &[Particle]) -> RgbIma
     }
     for p in bodies {
         let (x, y, near) = cam.to_pixel(p.position);
+        let near = if look.bodies_on_top {
+            f32::INFINITY
+        } else {
+            near
+        };
         splats.push((near, x, y, BODY, true));
     }
     // Stable: in a 2D scene (all equally near) bodies stay on top of the fluid.
@@ -260,6 +267,7 @@ mod tests {
             radius: 0.2,
             body_radius: 0.2,
             color_max: 1.0,
+            bodies_on_top: false,
         };
         let p = |y: f32, omega: f32| Particle {
             position: [0.0, y, 0.0],
@@ -271,6 +279,18 @@ mod tests {
             let img = draw_plot(&look, &fluid, &[]);
             assert_eq!(img.get_pixel(32, 32).0, rd_yl_bu(1.0));
         }
+        // A body behind the fluid is hidden, unless bodies are drawn on top.
+        let body = [p(0.5, 0.0)];
+        let water = [p(-0.5, 1.0)];
+        assert_eq!(
+            draw_plot(&look, &water, &body).get_pixel(32, 32).0,
+            rd_yl_bu(1.0)
+        );
+        let on_top = Look {
+            bodies_on_top: true,
+            ..look
+        };
+        assert_eq!(draw_plot(&on_top, &water, &body).get_pixel(32, 32).0, BODY);
     }
 
     #[test]

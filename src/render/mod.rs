@@ -68,6 +68,8 @@ pub struct RenderOptions {
     pub sheet_frames: usize,
     /// Columns of a one-run contact sheet (a side-by-side sheet has one column per run).
     pub sheet_columns: usize,
+    /// Bodies drawn over all fluid particles, whatever their depth (3D scenes).
+    pub bodies_on_top: bool,
     /// Show a progress bar on stderr (indicatif hides it when stderr is not a terminal).
     pub progress: bool,
 }
@@ -87,6 +89,7 @@ impl Default for RenderOptions {
             topics: Topics::default(),
             sheet_frames: 8,
             sheet_columns: 4,
+            bodies_on_top: false,
             progress: true,
         }
     }
@@ -477,6 +480,7 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
         radius,
         body_radius,
         color_max,
+        bodies_on_top: opts.bodies_on_top,
     };
 
     // Which cloud of each bag goes into which frame.
