@@ -5,7 +5,7 @@
 #   docs/pictures/ a contact sheet of each paper scene, recorded by the node and drawn by
 #                  `fluid_node render` (turbulence off / on side by side for the cube)
 #   docs/peers.txt the side-by-side table against SPlisHSPlasH and salva3d, with PEERS=1 (9 min)
-# Usage: docs/regenerate.sh   (from anywhere; about 4 minutes on 2 cores without PEERS=1)
+# Usage: docs/regenerate.sh   (from anywhere; about 75 s on 2 cores without PEERS=1)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bins
@@ -16,6 +16,10 @@ rm -rf "$work" && mkdir -p "$work" docs/sweep docs/pictures
 "$bin/fluid_bench" sweep --quick --no-progress --out "$work/sweep" > "$work/sweep.json"
 cp "$work"/sweep/*.png docs/sweep/
 cp "$work/sweep/runs.csv" "$work/sweep/summary.json" docs/sweep/
+# Scaling from 10k to 1M particles (about 25 s: five timed steps each).
+"$bin/fluid_bench" sweep config/sweeps/scaling.yaml --no-progress --out "$work/scaling" > /dev/null
+cp "$work/scaling/scaling.png" docs/sweep/scaling_10k_1m.png
+cp "$work/scaling/runs.csv" docs/sweep/scaling_runs.csv
 
 # The node speaks DDS: it runs in a private network namespace with only loopback (no packet leaves).
 record() { # name scene seconds [extra -p ...]
