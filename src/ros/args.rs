@@ -29,7 +29,7 @@ pub enum Command {
     Run(RosArgs),
     /// `-h` / `--help`: print [`crate::ros::help_text`] and exit 0.
     Help,
-    /// `fluid_node bag info|recover ...`: the arguments after `bag` (parsed by `main`, run by `bag`).
+    /// `fluid_node bag info|recover ...`: the words after `bag` (parsed by `main`, run by `bag`).
     Bag(Vec<String>),
     /// `fluid_node render ...`: the arguments after `render` (parsed by `main`, run by `render`).
     Render(Vec<String>),
