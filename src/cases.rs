@@ -3,7 +3,7 @@
 //! with no options is exactly its validated setup.
 
 use crate::analysis::bodies::{BuoyancyAverager, LeakTracker};
-use crate::analysis::{dambreak, hydrostatic, turbulence};
+use crate::analysis::{cylinder, dambreak, hydrostatic, turbulence};
 use crate::scene::{build, Scene};
 use crate::sim::pressure::Method;
 use crate::sim::{StepStats, World};
@@ -27,6 +27,10 @@ pub enum Measure {
     /// taken along the mean flow relative to the body (a swimmer in still water, a held body in
     /// a stream).
     Body,
+    /// Flow past the first body (a circular cylinder) in a driven periodic stream: drag
+    /// coefficient and Strouhal number over the second half of the run, against the 2D
+    /// literature.
+    Cylinder,
     None,
 }
 
@@ -116,6 +120,12 @@ pub const CASES: &[Case] = &[
         scene: include_str!("../config/elastic_bar3d.yaml"),
         measure: Measure::Body,
     },
+    Case {
+        name: "cylinder2d",
+        description: "flow past a circular cylinder, 2D, Re = 100 (-p fluid.viscosity 0.5 for Re = 200): D = 0.1 m = 20 r0, periodic 16 D x 20 D (blockage 5%), a relaxation zone holds U = 1 m/s; cd and strouhal over the second half of 20 s against the 2D literature",
+        scene: include_str!("../config/cylinder2d.yaml"),
+        measure: Measure::Cylinder,
+    },
 ];
 
 pub fn find(name: &str) -> Option<&'static Case> {
@@ -140,6 +150,8 @@ pub struct RunOptions {
     pub dissipation: Option<bool>,
     /// Further dotted scene overrides (key, YAML value).
     pub overrides: Vec<(String, String)>,
+    /// Add the measured time series (Cylinder: t, Cd, Cl per step) to the JSON as `history`.
+    pub history: bool,
 }
 
 impl Case {
@@ -249,6 +261,7 @@ fn run_world<const D: usize>(
     let mut max_iteration_hits = 0u64;
     let mut buoyancy = BuoyancyAverager::default();
     let mut leak = LeakTracker::new(plate_half(w).0, plate_half(w).1);
+    let mut history = cylinder::ForceHistory::default();
     let start = w.bodies.list.first().map(|b| (b.com_world(), w.time()));
     if case.measure == Measure::Leak {
         leak.update(w, 0);
@@ -285,6 +298,13 @@ fn run_world<const D: usize>(
                 buoyancy.add(w, 0, &c)
             }
             Measure::Leak => leak.update(w, 0),
+            Measure::Cylinder => {
+                if let Some(b) = w.bodies.list.first() {
+                    history.t.push(w.time());
+                    history.fx.push(b.wrench.force.x);
+                    history.fz.push(b.wrench.force.z);
+                }
+            }
             _ => {}
         }
         progress(&st, elapsed);
@@ -385,9 +405,102 @@ fn run_world<const D: usize>(
                 body_figures(w, b, &c0, t0, &mut out);
             }
         }
+        Measure::Cylinder if !w.bodies.is_empty() => {
+            cylinder_figures(scene, w, &history, opts.history, &mut out)
+        }
         _ => {}
     }
     Ok(out)
+}
+
+/// The JSON fields of [`Measure::Cylinder`]: the free stream is the drive's target velocity (the
+/// first fluid block's without a drive), the diameter the body outline's extent along x.
+fn cylinder_figures<const D: usize>(
+    scene: &Scene,
+    w: &World<D>,
+    history: &cylinder::ForceHistory,
+    with_history: bool,
+    out: &mut Map<String, Value>,
+) {
+    let speed = |v: &Option<Vec<f64>>| {
+        v.as_ref()
+            .map_or(0.0, |v| v.iter().map(|c| c * c).sum::<f64>().sqrt())
+    };
+    let u = match &scene.drive {
+        Some(d) => speed(&Some(d.velocity.clone())),
+        None => speed(&scene.fluid_blocks[0].velocity),
+    };
+    let b = &w.bodies.list[0];
+    let diameter = b.aabb.1.x - b.aabb.0.x;
+    let flow = cylinder::Flow {
+        density: scene.fluid.rest_density,
+        velocity: u,
+        diameter,
+        depth: w.depth_scale(),
+        nu: scene.fluid.viscosity / scene.fluid.rest_density,
+    };
+    let height = (w.domain.hi[D - 1] - w.domain.lo[D - 1]) as f64;
+    out.insert("re".into(), json!(flow.reynolds()));
+    out.insert("diameter".into(), json!(diameter));
+    out.insert("free_stream".into(), json!(u));
+    out.insert("d_over_r0".into(), json!(diameter / scene.fluid.spacing));
+    out.insert("blockage".into(), json!(diameter / height));
+    let r = cylinder::analyse(history, &flow, 0.5 * w.time());
+    out.insert("cd".into(), json!(r.as_ref().map(|r| r.cd)));
+    out.insert(
+        "cd_amplitude".into(),
+        json!(r.as_ref().map(|r| r.cd_amplitude)),
+    );
+    out.insert(
+        "cl_amplitude".into(),
+        json!(r.as_ref().map(|r| r.cl_amplitude)),
+    );
+    out.insert(
+        "strouhal".into(),
+        json!(r.as_ref().and_then(|r| r.strouhal)),
+    );
+    out.insert(
+        "shedding_cycles".into(),
+        json!(r.as_ref().map(|r| r.cycles)),
+    );
+    out.insert(
+        "window".into(),
+        json!(r.as_ref().map(|r| [r.window.0, r.window.1])),
+    );
+    if let Some(rf) = cylinder::reference(flow.reynolds()) {
+        out.insert("cd_reference".into(), json!(rf.cd));
+        out.insert(
+            "cd_reference_range".into(),
+            json!([rf.cd_range.0, rf.cd_range.1]),
+        );
+        out.insert("strouhal_reference".into(), json!(rf.strouhal));
+        out.insert(
+            "strouhal_reference_range".into(),
+            json!([rf.strouhal_range.0, rf.strouhal_range.1]),
+        );
+        if let Some(r) = &r {
+            out.insert("cd_error".into(), json!((r.cd - rf.cd).abs() / rf.cd));
+            out.insert(
+                "strouhal_error".into(),
+                json!(r.strouhal.map(|s| (s - rf.strouhal).abs() / rf.strouhal)),
+            );
+        }
+    }
+    if let Some(f) = w.drive_force() {
+        out.insert("drive_force".into(), json!(f.to_vec()));
+    }
+    out.insert("fluid_max_speed".into(), json!(w.last.max_speed));
+    if with_history {
+        let c = 2.0 / (flow.density * u * u * diameter * flow.depth);
+        out.insert(
+            "history".into(),
+            json!({
+                "t": history.t,
+                "cd": history.fx.iter().map(|f| f * c).collect::<Vec<_>>(),
+                "cl": history.fz.iter().map(|f| f * c).collect::<Vec<_>>(),
+            }),
+        );
+    }
 }
 
 /// The JSON fields of [`Measure::Body`] for body `b`, whose centre of mass was at `c0` at time

@@ -3,6 +3,7 @@
 //! output. Run in release (`[profile.test] opt-level = 3`).
 
 mod bodies;
+mod cylinder;
 mod fluid_core;
 mod netns;
 mod node_args;

@@ -13,8 +13,7 @@ accuracy:
     - {name: "PCISPH η=0.0001", method: pcisph, set: {solver.eta: 0.0001}}
   cases:
     # `errors` names the case's JSON fields that are errors (one chart each); a field where 1
-    # is perfect takes `complement: true`. A new case (e.g. cylinder2d: cd, strouhal) slots in
-    # with its own fields.
+    # is perfect takes `complement: true`.
     - case: dambreak2d
       errors: [front_error, height_error]
       particles: [800, 3200, 12800]
@@ -30,6 +29,11 @@ accuracy:
     - case: cube_flow2d
       errors: [{field: wake_fraction, complement: true}]
       particles: [3000, 6000, 24000]
+    # D = 10, 15 and 20 r0, 16 s each (13 min per PCISPH run at 128k on 2 cores; WCSPH's
+    # c = 10 U bounds its Δt to 0.2 ms, so its runs take hours).
+    - case: cylinder2d
+      errors: [cd_error, strouhal_error]
+      particles: [32000, 72000, 128000]
 stability:
   # Each cell runs `duration` at the fixed Δt named (the scene's CFL limit removed):
   # stable, guard tripped, or mean compression above the solver's η. Several resolutions add

@@ -2,6 +2,7 @@
 //! recorded time series; the tests and `fluid_bench` share them so both report the same figure.
 
 pub mod bodies;
+pub mod cylinder;
 pub mod dambreak;
 pub mod hydrostatic;
 pub mod reference;

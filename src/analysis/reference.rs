@@ -7,6 +7,11 @@ pub const MARTIN_MOYCE_FRONT_CSV: &str = include_str!("dambreak_martin_moyce_195
 pub const MARTIN_MOYCE_HEIGHT_CSV: &str =
     include_str!("dambreak_martin_moyce_1952_column_height.csv");
 
+/// 2D numerical flow past a circular cylinder at Re = 100 and 200 (Braza 1986, Liu 1998, Calhoun
+/// 2002, Russell & Wang 2003): study, Re, Cd mean, Cd amplitude, Cl amplitude, St.
+pub const CYLINDER_LITERATURE_CSV: &str =
+    include_str!("cylinder_circular_2d_numerical_literature.csv");
+
 /// The first two numeric columns of a `#`-commented CSV with one header line.
 pub fn two_columns(csv: &str) -> Vec<(f64, f64)> {
     csv.lines()

@@ -48,6 +48,10 @@ struct Args {
     /// Print JSON (the only output format; accepted for scripts that pass it).
     #[arg(long)]
     json: bool,
+    /// Add the measured time series to the JSON as `history` (cylinder2d: t, Cd and Cl per
+    /// step).
+    #[arg(long)]
+    history: bool,
     /// A scene override, key=value (dotted scene field, YAML value); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
@@ -161,6 +165,7 @@ fn run() -> anyhow::Result<()> {
         turbulence: args.turbulence,
         dissipation: args.dissipation,
         overrides,
+        history: args.history,
     };
     let mut medians = Vec::new();
     for run in 0..args.repeat.max(1) {

@@ -5,6 +5,7 @@ use super::bodies::{build_bodies, clear_fluid};
 use super::config::{Scene, SceneError};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
+use crate::sim::drive::{DampingZone, FlowDrive};
 use crate::sim::pressure::pcisph::PcisphParams;
 use crate::sim::turbulence::TurbulenceParams;
 use crate::sim::world::{World, WorldError, WorldParams};
@@ -135,6 +136,20 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         settle_time: scene.settle.time,
         settle_damping: scene.settle.damping as Real,
         wall_forces: scene.tank.forces,
+        background_pressure: scene.solver.background_pressure as Real,
+        drive: scene.drive.as_ref().map(|d| FlowDrive {
+            velocity: vect::<D>(scene, &d.velocity),
+            time_constant: d.time_constant as Real,
+            zone: d.damping_zone.as_ref().map(|z| {
+                let (zl, zh) = (vect::<D>(scene, &z.min), vect::<D>(scene, &z.max));
+                DampingZone {
+                    lo: zl,
+                    hi: zh,
+                    time_constant: z.time_constant as Real,
+                    profiled: std::array::from_fn(|k| zl[k] > lo[k] || zh[k] < hi[k]),
+                }
+            }),
+        }),
         turbulence: scene
             .turbulence
             .as_ref()

@@ -35,6 +35,36 @@ pub struct Scene {
     /// Solid-induced turbulence (the paper's Sec. IV); absent: none, at no cost.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turbulence: Option<TurbulenceSection>,
+    /// A relaxation zone that holds a periodic stream at a set velocity; absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<DriveSection>,
+}
+
+/// Flow drive: a uniform acceleration of the fluid that gives back the momentum the solids take
+/// and holds the mean velocity at `velocity` (correction time constant `time_constant`), and an
+/// optional damping zone that relaxes velocities towards the mean inside a box, weighted
+/// sin²(π s) across it along each axis on which it is narrower than the tank, so a body's wake
+/// is gone before a periodic stream brings it round again. See `sim::drive`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSection {
+    /// Target mean velocity, m/s ([x, z] or [x, y, z] in 2D).
+    pub velocity: Vec<f64>,
+    /// Mean-velocity correction time constant, s (> 0).
+    #[serde(default = "one")]
+    pub time_constant: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_zone: Option<DampingZoneSection>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingZoneSection {
+    /// The zone, m.
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    /// Relaxation time at the zone's centre, s (> 0).
+    pub time_constant: f64,
 }
 
 /// Solid-induced turbulence: vorticity production at separating boundary layers (eq. 10),
@@ -127,6 +157,11 @@ pub struct SolverSection {
     /// Tait equation's compression at hydrostatic and falling-column pressures is about η.
     #[serde(default)]
     pub speed_of_sound: Option<f64>,
+    /// Pressure level every fluid particle's pressure starts from, Pa (default 0). For fluids
+    /// with no free surface (a fully periodic stream), where pressure has no datum: about 2ρU²
+    /// lets a wake's low pressure pull instead of opening voids.
+    #[serde(default)]
+    pub background_pressure: f64,
 }
 
 impl Default for SolverSection {
@@ -138,6 +173,7 @@ impl Default for SolverSection {
             max_iterations: default_max_iterations(),
             warm_start: 0.0,
             speed_of_sound: None,
+            background_pressure: 0.0,
         }
     }
 }
@@ -568,6 +604,38 @@ impl Scene {
         if !(self.settle.time.is_finite() && self.settle.time >= 0.0) {
             return e("settle.time", "must be ≥ 0 (s)");
         }
+        if !(self.solver.background_pressure.is_finite() && self.solver.background_pressure >= 0.0)
+        {
+            return e("solver.background_pressure", "must be ≥ 0 (Pa)");
+        }
+        if let Some(d) = &self.drive {
+            if !(d.time_constant.is_finite() && d.time_constant > 0.0) {
+                return e("drive.time_constant", "must be > 0 (s)");
+            }
+            if self.vector(&d.velocity).is_none() || d.velocity.iter().any(|c| !c.is_finite()) {
+                return e("drive.velocity", self.vector_shape());
+            }
+            if let Some(z) = &d.damping_zone {
+                if !(z.time_constant.is_finite() && z.time_constant > 0.0) {
+                    return e("drive.damping_zone.time_constant", "must be > 0 (s)");
+                }
+                for (f, v) in [
+                    ("drive.damping_zone.min", &z.min),
+                    ("drive.damping_zone.max", &z.max),
+                ] {
+                    if self.vector(v).is_none() || v.iter().any(|c| !c.is_finite()) {
+                        return e(f, self.vector_shape());
+                    }
+                }
+                let (lo, hi) = (self.vector(&z.min).unwrap(), self.vector(&z.max).unwrap());
+                if lo.iter().zip(&hi).any(|(l, h)| l >= h) {
+                    return e(
+                        "drive.damping_zone.max",
+                        "must exceed drive.damping_zone.min on every axis",
+                    );
+                }
+            }
+        }
         if !(self.settle.damping.is_finite() && self.settle.damping >= 0.0) {
             return e("settle.damping", "must be ≥ 0 (1/s)");
         }
@@ -806,6 +874,33 @@ mod tests {
         assert_eq!(e.field, "turbulence.bs_cutoff");
         let e = error_of(&format!("{MIN}turbulence: {{gama: 1}}\n"));
         assert!(e.message.contains("gama"), "{e}");
+    }
+
+    #[test]
+    fn drive_and_background_pressure_take_defaults_and_name_bad_fields() {
+        let s = Scene::from_yaml(
+            &format!("{MIN}drive: {{velocity: [1, 0]}}\n"),
+            "scene.yaml",
+            &[],
+        )
+        .unwrap();
+        let d = s.drive.unwrap();
+        assert_eq!(d.time_constant, 1.0);
+        assert!(d.damping_zone.is_none());
+        assert_eq!(s.solver.background_pressure, 0.0);
+        let e = error_of(&format!("{MIN}drive: {{velocity: [1, 0, 0, 0]}}\n"));
+        assert_eq!(e.field, "drive.velocity");
+        let e = error_of(&format!(
+            "{MIN}drive: {{velocity: [1, 0], time_constant: 0}}\n"
+        ));
+        assert_eq!(e.field, "drive.time_constant");
+        let zone = |z: &str| format!("{MIN}drive: {{velocity: [1, 0], damping_zone: {z}}}\n");
+        let e = error_of(&zone("{min: [0.3, 0], max: [0.1, 1], time_constant: 0.1}"));
+        assert_eq!(e.field, "drive.damping_zone.max");
+        let e = error_of(&zone("{min: [0, 0], max: [0.1, 1], time_constant: -1}"));
+        assert_eq!(e.field, "drive.damping_zone.time_constant");
+        let e = error_of(&format!("{MIN}solver: {{background_pressure: -5}}\n"));
+        assert_eq!(e.field, "solver.background_pressure");
     }
 
     #[test]

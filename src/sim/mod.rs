@@ -4,6 +4,7 @@
 pub mod bodies;
 pub mod boundary;
 pub mod domain;
+pub mod drive;
 pub mod fluid;
 pub mod geometry;
 pub mod grid;

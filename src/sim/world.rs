@@ -4,6 +4,7 @@
 use super::bodies::Bodies;
 use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
+use super::drive::FlowDrive;
 use super::fluid::{compute_density, Fluid, Neighbourhood};
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
@@ -50,6 +51,12 @@ pub struct WorldParams<const D: usize> {
     pub wall_forces: bool,
     /// Solid-induced turbulence; None: the scene has none, and no pass or buffer exists for it.
     pub turbulence: Option<TurbulenceParams>,
+    /// Pressure level added to every fluid particle's pressure, Pa (0 = none). A fluid with no
+    /// free surface has no pressure datum; with pressure clamped at 0 its low-pressure regions
+    /// (a wake) would open voids instead of pulling. See `pressure`.
+    pub background_pressure: Real,
+    /// A relaxation zone holding a periodic stream at a set velocity; None: no pass.
+    pub drive: Option<FlowDrive<D>>,
 }
 
 /// What one step did.
@@ -124,6 +131,11 @@ pub struct World<const D: usize> {
     pub last: StepStats,
     /// Solid-induced turbulence state, when the scene has it.
     turbulence: Option<Turbulence<D>>,
+    /// Force of the flow drive on the fluid in the last step, per unit depth in 2D.
+    drive_force: [f64; D],
+    /// The fluid's force on the solids (bodies, and walls when their forces are on) in the last
+    /// step, per unit depth in 2D: what the drive gives back.
+    solid_force: Vect<D>,
 }
 
 /// Steps between Morton reorderings of the fluid arrays.
@@ -195,6 +207,8 @@ impl<const D: usize> World<D> {
             removed_at_spawn: removed,
             warnings: Vec::new(),
             last: StepStats::default(),
+            drive_force: [0.0; D],
+            solid_force: Vect::zeros(),
         })
     }
 
@@ -297,6 +311,16 @@ impl<const D: usize> World<D> {
             .collect()
     }
 
+    /// Force the flow drive applied to the fluid in the last step, N (2D: × depth_2d); None
+    /// without a drive.
+    pub fn drive_force(&self) -> Option<[f64; D]> {
+        let s = self.depth_scale();
+        self.params
+            .drive
+            .as_ref()
+            .map(|_| self.drive_force.map(|c| c * s))
+    }
+
     /// Total fluid mass, kg (2D: × depth_2d).
     pub fn fluid_mass(&self) -> f64 {
         let s = if D == 2 {
@@ -389,6 +413,15 @@ impl<const D: usize> World<D> {
             &terms,
             &mut self.fluid.accel,
         );
+        if let Some(drive) = &self.params.drive {
+            self.drive_force = drive.apply(
+                &self.fluid.x,
+                &self.fluid.v,
+                mass,
+                &self.solid_force,
+                &mut self.fluid.accel,
+            );
+        }
         st.forces_ms = ms(t0);
 
         let t0 = Instant::now();
@@ -400,6 +433,7 @@ impl<const D: usize> World<D> {
                 &self.params.gravity,
                 dt,
                 &self.params.pcisph,
+                self.params.background_pressure,
             ),
             Method::Wcsph => {
                 wcsph::solve(
@@ -408,6 +442,7 @@ impl<const D: usize> World<D> {
                     &mut self.wall_pressure,
                     &self.params.gravity,
                     self.params.speed_of_sound,
+                    self.params.background_pressure,
                 );
                 SolveReport {
                     iterations: 1,
@@ -439,6 +474,19 @@ impl<const D: usize> World<D> {
                 &self.domain,
                 &terms,
             );
+        }
+        if self.params.drive.is_some() {
+            let f = &self.walls.force[first_body.min(self.walls.len())..];
+            let from_walls = if self.params.wall_forces {
+                first_body
+            } else {
+                0
+            };
+            let walls = &self.walls.force[..from_walls];
+            self.solid_force = Vect::<D>::from_fn(|k, _| {
+                (reduce::sum(f, |_, v| v[k] as f64) + reduce::sum(walls, |_, v| v[k] as f64))
+                    as Real
+            });
         }
         let depth = self.depth_scale();
         if !self.bodies.is_empty() {

@@ -55,6 +55,7 @@ impl<const D: usize> Pcisph<D> {
         1.0 / (beta * self.grad_sq_sum)
     }
 
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         nb: &Neighbourhood<D>,
@@ -63,6 +64,7 @@ impl<const D: usize> Pcisph<D> {
         gravity: &Vect<D>,
         dt: Real,
         params: &PcisphParams,
+        background_pressure: Real,
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
@@ -74,21 +76,28 @@ impl<const D: usize> Pcisph<D> {
         // full warm start carries the pressure modes that change no density from step to step,
         // and they grow into particle noise near walls (measured: 0.5 m/s in a settled tank at
         // warm_start 1, 0.02 m/s at 0 and 0.5). After a solve that hit the iteration limit its
-        // pressure is no guess to start from.
+        // pressure is no guess to start from. The background pressure p_b is the level every
+        // solve starts from: p = p_b + Σ δ ρ_err, clamped at 0, so tension down to −p_b relative
+        // to it is carried (a wake behind a body in a fluid with no free surface) instead of
+        // opening voids, while every pair force stays repulsive (no tensile instability).
+        let pb = background_pressure;
         let warm = if self.last_failed {
             0.0
         } else {
             params.warm_start
         };
         if warm == 0.0 {
-            fluid.pressure.par_iter_mut().for_each(|p| *p = 0.0);
+            fluid.pressure.par_iter_mut().for_each(|p| *p = pb);
             fluid
                 .pressure_accel
                 .par_iter_mut()
                 .for_each(|a| *a = Vect::zeros());
         } else if warm != 1.0 {
             // The first prediction's force is a guess; scaling the last one is a cheap one.
-            fluid.pressure.par_iter_mut().for_each(|p| *p *= warm);
+            fluid
+                .pressure
+                .par_iter_mut()
+                .for_each(|p| *p = pb + (*p - pb) * warm);
             fluid.pressure_accel.par_iter_mut().for_each(|a| *a *= warm);
         }
         let mut report = SolveReport::default();

@@ -1,5 +1,6 @@
 //! WCSPH (Becker & Teschner 2007): pressure from the Tait equation p = B((ρ/ρ0)^7 − 1),
-//! B = ρ0 c²/7, clamped at 0 like PCISPH's. One pass, but the speed of sound c bounds Δt.
+//! B = ρ0 c²/7, plus the background pressure p_b, clamped at 0 like PCISPH's. One pass, but the
+//! speed of sound c bounds Δt.
 
 use super::super::boundary::wall_pressure;
 use super::super::fluid::{Fluid, Neighbourhood};
@@ -13,6 +14,7 @@ pub fn solve<const D: usize>(
     p_wall: &mut [Real],
     gravity: &Vect<D>,
     speed_of_sound: Real,
+    background_pressure: Real,
 ) {
     let rho0 = fluid.rest_density;
     let b = rho0 * speed_of_sound * speed_of_sound / 7.0;
@@ -21,7 +23,9 @@ pub fn solve<const D: usize>(
         .pressure
         .par_iter_mut()
         .enumerate()
-        .for_each(|(i, p)| *p = (b * ((rho[i] / rho0).powi(7) - 1.0)).max(0.0));
+        .for_each(|(i, p)| {
+            *p = (b * ((rho[i] / rho0).powi(7) - 1.0) + background_pressure).max(0.0)
+        });
     wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
     pressure_accelerations(
         nb,
