@@ -3,7 +3,7 @@
 
 use crate::util::{field, pool, run_case, set};
 use fluid_node::analysis::reference::{
-    two_columns, MARTIN_MOYCE_FRONT_CSV, MARTIN_MOYCE_HEIGHT_CSV,
+    two_columns, CYLINDER_LITERATURE_CSV, MARTIN_MOYCE_FRONT_CSV, MARTIN_MOYCE_HEIGHT_CSV,
 };
 use fluid_node::cases::{self, RunOptions};
 use fluid_node::scene::build;
@@ -101,7 +101,8 @@ fn dam_break_2d_surge_front_within_ten_percent() {
 
 #[test]
 fn reference_copies_match_shared_reference() {
-    // The binary carries copies of the Martin & Moyce tables; they must equal the originals.
+    // The binary carries copies of the Martin & Moyce tables and the cylinder literature; they
+    // must equal the originals.
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
     for (file, copy) in [
         (
@@ -118,6 +119,11 @@ fn reference_copies_match_shared_reference() {
             Err(_) => eprintln!("skipping {file}: ../shared/reference not present"),
         }
         assert!(two_columns(copy).len() >= 15, "{file} parsed");
+    }
+    let file = "cylinder_circular_2d_numerical_literature.csv";
+    match std::fs::read_to_string(dir.join(file)) {
+        Ok(original) => assert_eq!(original, CYLINDER_LITERATURE_CSV, "{file}"),
+        Err(_) => eprintln!("skipping {file}: ../shared/reference not present"),
     }
 }
 
