@@ -5,7 +5,7 @@
 #   docs/pictures/ a contact sheet of each paper scene, recorded by the node and drawn by
 #                  `fluid_node render` (turbulence off / on side by side for the cube)
 #   docs/peers.txt the side-by-side table against SPlisHSPlasH and salva3d, with PEERS=1 (9 min)
-# Usage: docs/regenerate.sh   (from anywhere; about 75 s on 2 cores without PEERS=1)
+# Usage: docs/regenerate.sh   (from anywhere; about 2.5 min on 2 cores without PEERS=1)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bins
@@ -33,6 +33,8 @@ record() { # name scene seconds [extra -p ...]
 record default config/default.yaml 2.0
 record cube_flow2d_off config/cube_flow2d.yaml 0.015 turbulence.enabled:=false cloud_rate:=2000.0
 record cube_flow2d_on config/cube_flow2d.yaml 0.015 cloud_rate:=2000.0
+record cube_flow3d_off config/cube_flow3d.yaml 0.015 turbulence.enabled:=false cloud_rate:=2000.0
+record cube_flow3d_on config/cube_flow3d.yaml 0.015 cloud_rate:=2000.0
 record propeller2d config/propeller2d.yaml 0.5
 record elastic_bar2d config/elastic_bar2d.yaml 0.5
 record elastic_bar3d config/elastic_bar3d.yaml 0.2 cloud_rate:=30.0
@@ -45,6 +47,8 @@ draw() { # picture bag... [-- render options]
 }
 draw default "$work/bags/default"
 draw cube_flow2d "$work/bags/cube_flow2d_off" "$work/bags/cube_flow2d_on" --labels "turbulence off,turbulence on" --sheet 4
+# A section 4 cm thick through the cube: the water in front of it would hide the wake.
+draw cube_flow3d "$work/bags/cube_flow3d_off" "$work/bags/cube_flow3d_on" --labels "turbulence off,turbulence on" --sheet 4 --slab 0.16:0.20
 draw propeller2d "$work/bags/propeller2d"
 draw elastic_bar2d "$work/bags/elastic_bar2d"
 draw elastic_bar3d "$work/bags/elastic_bar3d" --bodies-on-top

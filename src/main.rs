@@ -331,6 +331,10 @@ Example: fluid_node render runs/cube_off runs/cube_on --labels \"turbulence off,
         /// otherwise hidden by the water in front of it.
         #[arg(long)]
         bodies_on_top: bool,
+        /// Only fluid particles whose coordinate along the viewing axis (y for xz, z for xy, x
+        /// for yz) lies in [LO, HI] m: a section through a 3D scene.
+        #[arg(long, value_name = "LO:HI", value_parser = parse_slab)]
+        slab: Option<(f32, f32)>,
         /// No progress bar.
         #[arg(short, long)]
         quiet: bool,
@@ -362,6 +366,7 @@ Example: fluid_node render runs/cube_off runs/cube_on --labels \"turbulence off,
         sheet_frames: a.sheet,
         sheet_columns: a.columns,
         bodies_on_top: a.bodies_on_top,
+        slab: a.slab,
         progress: !a.quiet,
     };
     let report = render(&a.bags, &opts)?;
@@ -375,4 +380,18 @@ fn say(text: &dyn std::fmt::Display) -> anyhow::Result<()> {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
         _ => Ok(()),
     }
+}
+
+/// `--slab LO:HI` (m), LO ≤ HI.
+fn parse_slab(s: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("--slab {s}: expected LO:HI in m, LO ≤ HI (e.g. -0.02:0.02)");
+    let (lo, hi) = s.split_once(':').ok_or_else(bad)?;
+    let (lo, hi): (f32, f32) = (
+        lo.trim().parse().map_err(|_| bad())?,
+        hi.trim().parse().map_err(|_| bad())?,
+    );
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return Err(bad());
+    }
+    Ok((lo, hi))
 }

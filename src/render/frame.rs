@@ -54,6 +54,15 @@ impl View {
             View::Yz => (p[1], p[2], p[0]),
         }
     }
+
+    /// The coordinate along the viewing axis (y for xz, z for xy, x for yz), m.
+    pub fn depth(self, p: [f32; 3]) -> f32 {
+        match self {
+            View::Xz => p[1],
+            View::Xy => p[2],
+            View::Yz => p[0],
+        }
+    }
 }
 
 /// World (m) to pixels: uniform scale, the bounding box (grown by one disc radius) fitted to
@@ -121,6 +130,9 @@ pub struct Look {
     pub color_max: f32,
     /// Draw bodies over all fluid (a submerged 3D body is otherwise hidden by the water around it).
     pub bodies_on_top: bool,
+    /// Only fluid particles whose coordinate along the viewing axis lies in [lo, hi] (m): a
+    /// section through a 3D scene, whose wake the water in front of it would otherwise hide.
+    pub slab: Option<(f32, f32)>,
 }
 
 /// Pixel offsets of a disc of radius `r` px (at least the centre pixel).
@@ -150,6 +162,12 @@ pub fn draw_plot(look: &Look, fluid: &[Particle], bodies: &[Particle]) -> RgbIma
     let mut splats: Vec<(f32, f32, f32, [u8; 3], bool)> =
         Vec::with_capacity(fluid.len() + bodies.len());
     for p in fluid {
+        if let Some((lo, hi)) = look.slab {
+            let d = cam.view.depth(p.position);
+            if d < lo || d > hi {
+                continue;
+            }
+        }
         let (x, y, near) = cam.to_pixel(p.position);
         if p.kind == KIND_SOLID {
             splats.push((near, x, y, BODY, true));
@@ -268,6 +286,7 @@ mod tests {
             body_radius: 0.2,
             color_max: 1.0,
             bodies_on_top: false,
+            slab: None,
         };
         let p = |y: f32, omega: f32| Particle {
             position: [0.0, y, 0.0],
@@ -291,6 +310,24 @@ mod tests {
             ..look
         };
         assert_eq!(draw_plot(&on_top, &water, &body).get_pixel(32, 32).0, BODY);
+        // A slab keeps only the fluid inside it: the far particle shows through.
+        let slab = Look {
+            slab: Some((0.0, 1.0)),
+            ..look
+        };
+        let fluid = [p(-0.5, 1.0), p(0.5, 0.0)];
+        assert_eq!(
+            draw_plot(&slab, &fluid, &[]).get_pixel(32, 32).0,
+            rd_yl_bu(0.0)
+        );
+        let empty = Look {
+            slab: Some((2.0, 3.0)),
+            ..look
+        };
+        assert_eq!(
+            draw_plot(&empty, &fluid, &[]).get_pixel(32, 32).0,
+            BACKGROUND
+        );
     }
 
     #[test]

@@ -70,6 +70,8 @@ pub struct RenderOptions {
     pub sheet_columns: usize,
     /// Bodies drawn over all fluid particles, whatever their depth (3D scenes).
     pub bodies_on_top: bool,
+    /// Only fluid particles with their coordinate along the viewing axis in [lo, hi] (m).
+    pub slab: Option<(f32, f32)>,
     /// Show a progress bar on stderr (indicatif hides it when stderr is not a terminal).
     pub progress: bool,
 }
@@ -90,6 +92,7 @@ impl Default for RenderOptions {
             sheet_frames: 8,
             sheet_columns: 4,
             bodies_on_top: false,
+            slab: None,
             progress: true,
         }
     }
@@ -481,6 +484,7 @@ pub fn render(bags: &[PathBuf], opts: &RenderOptions) -> anyhow::Result<RenderRe
         body_radius,
         color_max,
         bodies_on_top: opts.bodies_on_top,
+        slab: opts.slab,
     };
 
     // Which cloud of each bag goes into which frame.
