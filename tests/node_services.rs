@@ -49,7 +49,6 @@ fn node_services_parameters_over_dds() {
 
 /// ~/pause and ~/reset over DDS.
 #[test]
-#[ignore = "fails: soon after a ros2-client 0.12.1 peer's first parameter-service calls, the node's ~/pause server receives a request the peer never sent on ~/pause (sequence number 1 from another of the peer's request writers, decoded as data = true) and the run pauses; not yet tried with an rclcpp client; open in issue 5"]
 fn node_services_pause_and_reset() {
     run_in_namespace("node_services::node_services_pause_and_reset", true);
 }
@@ -131,12 +130,15 @@ fn check_services() {
     let clock = node
         .create_subscription::<WrenchStamped>(&clock_topic, Some(qos()))
         .unwrap();
+    // The newest wrench stamp seen by the end of `wait`. A paused node publishes nothing, so
+    // the stamp carries over from one call to the next: "no new message" reads as "the clock
+    // stayed where it was".
+    let last = std::cell::Cell::new(None::<f64>);
     let latest_clock = |wait: Duration| -> f64 {
         let end = Instant::now() + wait;
-        let mut t = None;
-        while Instant::now() < end || t.is_none() {
+        while Instant::now() < end || last.get().is_none() {
             while let Ok(Some((c, _))) = clock.take() {
-                t = Some(c.header.stamp.as_secs());
+                last.set(Some(c.header.stamp.as_secs()));
             }
             std::thread::sleep(Duration::from_millis(20));
             assert!(
@@ -144,7 +146,7 @@ fn check_services() {
                 "no wrench stamps"
             );
         }
-        t.unwrap()
+        last.get().unwrap()
     };
 
     // The parameter table over `ros2 param list/get`.
@@ -180,8 +182,6 @@ fn check_services() {
         return check_parameters(&node, &get, &set);
     }
     // ~/pause stops simulated time; resuming restarts it; ~/reset takes it back to 0.
-    // (Created after the parameter calls: created before them, the set_parameters request of
-    // this process's ros2-client also reached the node's ~/pause; measured with 0.12.1.)
     let pause = node
         .create_client::<SetBoolRequest, TriggerResponse>(
             ServiceMapping::Enhanced,
