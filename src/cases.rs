@@ -150,7 +150,8 @@ pub struct RunOptions {
     pub dissipation: Option<bool>,
     /// Further dotted scene overrides (key, YAML value).
     pub overrides: Vec<(String, String)>,
-    /// Add the measured time series (Cylinder: t, Cd, Cl per step) to the JSON as `history`.
+    /// Add the measured time series (cylinder2d: t, Cd, Cl per step; dambreak2d: t, front and
+    /// column height in m) to the JSON as `history`.
     pub history: bool,
 }
 
@@ -371,6 +372,16 @@ fn run_world<const D: usize>(
             out.insert("front_error".into(), json!(e.front_error));
             out.insert("height_error".into(), json!(e.height_error));
             out.insert("delay".into(), json!(e.delay));
+            if opts.history {
+                out.insert(
+                    "history".into(),
+                    json!({
+                        "t": samples.iter().map(|s| s.t).collect::<Vec<_>>(),
+                        "front": samples.iter().map(|s| s.front).collect::<Vec<_>>(),
+                        "height": samples.iter().map(|s| s.height).collect::<Vec<_>>(),
+                    }),
+                );
+            }
         }
         Measure::Buoyancy if full => {
             let r = buoyancy.report(w, 0);

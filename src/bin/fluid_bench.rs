@@ -49,7 +49,7 @@ struct Args {
     #[arg(long)]
     json: bool,
     /// Add the measured time series to the JSON as `history` (cylinder2d: t, Cd and Cl per
-    /// step).
+    /// step; dambreak2d: t, surge front and column height in m).
     #[arg(long)]
     history: bool,
     /// A scene override, key=value (dotted scene field, YAML value); repeatable.
