@@ -1,14 +1,18 @@
-//! Uniform-grid neighbour search: a counting sort of particles into cells of edge ≥ h/2, rebuilt
-//! every step, so that a particle's neighbours lie within two cells of its own. Half-h cells
-//! scan (2.5h)^D of candidates instead of (3h)^D, and rows too far off in y and z are skipped.
-//! Periodic axes wrap. Particles outside the grid are clamped into its edge cells, which keeps
-//! "within h ⇒ adjacent cells" true (clamping never increases a distance in cells).
+//! Uniform-grid neighbour search: a counting sort of particles into cells, rebuilt every step.
+//! Cells are h/3 long along x and h along the other axes, so a particle's neighbours lie within
+//! three cells of its own along x and one along the others. Cells along x are contiguous in the
+//! sorted order, so a query scans 3^(D−1) rows, each one slice of 2⅓ h: fewer candidates than
+//! cubic cells of edge h (3h rows) for the same number of slices (measured: cubes of h/2, with
+//! five times the slices, were slower). Rows too far off in y and z are skipped. Periodic axes
+//! wrap. Particles outside the grid are clamped into its edge cells, which keeps "within h ⇒
+//! adjacent cells" true (clamping never increases a distance in cells).
 
 use super::domain::Domain;
 use super::{Real, Vect};
 use rayon::prelude::*;
 
-/// Cells per support radius.
+/// Cells per support radius along x, and along the other axes.
+const REACH_X: usize = 3;
 const REACH: usize = 1;
 
 #[derive(Clone, Debug)]
@@ -85,21 +89,28 @@ pub enum GridError {
 impl<const D: usize> Grid<D> {
     /// A grid covering the domain plus `margin` beyond each non-periodic face.
     pub fn new(domain: &Domain<D>, h: Real, margin: Real) -> Result<Self, GridError> {
-        let cell = h / REACH as Real;
         let mut origin = [0.0; D];
         let mut inv_cell = [0.0; D];
         let mut dims = [1usize; D];
         for k in 0..D {
+            let reach = if k == 0 { REACH_X } else { REACH };
+            // 0.1% longer than h/reach: positions are binned in f32, and a pair at r = h − ulp
+            // must not land reach + 1 cells apart (measured: at h/3, exact cells split a lattice
+            // pair at r = 0.1 − 4e-8 across four cells).
+            let cell = 1.001 * h / reach as Real;
             if domain.periodic[k] {
                 let l = domain.length(k);
-                let n = (l / cell).floor() as usize;
-                if n < 2 * REACH + 1 {
+                // Fewer than 2·reach + 1 cells would visit one twice, so a period of at least
+                // 3h (with f32 slack) gets at least that many; with exactly that many a query
+                // visits the whole period, so their being shorter than `cell` loses nothing.
+                if l < 3.0 * h * (1.0 - 1e-5) {
                     return Err(GridError::PeriodTooShort {
                         axis: k,
                         length: l,
                         min: 3.0 * h,
                     });
                 }
+                let n = ((l / cell).floor() as usize).max(2 * reach + 1);
                 origin[k] = domain.lo[k];
                 inv_cell[k] = n as Real / l;
                 dims[k] = n;
@@ -225,21 +236,30 @@ impl<const D: usize> Grid<D> {
             // A little slack: the gap is computed in f32 and a candidate at r = h − ulp must stay.
             if ok && gap2 < self.h2 * 1.0001 {
                 if !m.periodic[0] {
-                    let lo = c[0].saturating_sub(REACH);
-                    let hi = (c[0] + REACH).min(nx - 1);
+                    let lo = c[0].saturating_sub(REACH_X);
+                    let hi = (c[0] + REACH_X).min(nx - 1);
                     let s = self.cell_start[base + lo] as usize;
                     let e = self.cell_start[base + hi + 1] as usize;
                     if e > s {
                         f(self.candidates(s, e));
                     }
                 } else {
-                    for d in 0..span {
-                        let cx = (c[0] + nx + d - REACH) % nx;
-                        let s = self.cell_start[base + cx] as usize;
-                        let e = self.cell_start[base + cx + 1] as usize;
+                    // The 2·REACH_X + 1 cells round c[0], as at most two slices of the row (one
+                    // when they do not cross the seam), in the order the cells come round.
+                    let lo = (c[0] + nx - REACH_X) % nx;
+                    let hi = lo + 2 * REACH_X; // inclusive, may pass nx − 1
+                    let mut slice = |a: usize, b: usize| {
+                        let s = self.cell_start[base + a] as usize;
+                        let e = self.cell_start[base + b + 1] as usize;
                         if e > s {
                             f(self.candidates(s, e));
                         }
+                    };
+                    if hi < nx {
+                        slice(lo, hi);
+                    } else {
+                        slice(lo, nx - 1);
+                        slice(0, hi - nx);
                     }
                 }
             }

@@ -333,4 +333,23 @@ mod tests {
         let dom = Domain::new(Vect::<2>::zeros(), Vect::<2>::new(0.25, 1.0), [true, false]);
         assert!(Grid::new(&dom, 0.1, 0.0).is_err());
     }
+
+    #[test]
+    fn period_of_exactly_three_supports() {
+        // The shortest period allowed (the hydrostatic 3D tank's y axis is one): every pair
+        // across both seams is still found.
+        let h = 0.02;
+        let dom = Domain::new(
+            Vect::<3>::zeros(),
+            Vect::<3>::new(0.06, 0.06, 0.2),
+            [true, true, false],
+        );
+        let mut pts = random::<3>(700, 0.0, 0.06, 8);
+        for p in pts.iter_mut() {
+            p[0] = p[0].min(0.05999);
+            p[1] = p[1].min(0.05999);
+            p[2] *= 3.0;
+        }
+        check(&pts, &dom, h);
+    }
 }
