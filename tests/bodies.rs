@@ -81,7 +81,7 @@ bodies:
 /// pressure can act on its underside and it would stay pressed to the floor (the experiment's
 /// block has a water film under it).
 #[test]
-#[ignore = "fails: the block never lifts off (fluid force 8.6 N vs weight 9.2 N under a one-particle film, then ±30 N noise) and the guard trips 0.15 s after release; open in issue 3"]
+#[ignore = "fails: the block never lifts off: the one-particle film under it carries its weight (8–11 N against 9.2 N) but draws no water in, and the centre stays at 13.2 mm; started 3 r0 up it rises, too slowly (peak 42.5 mm at 0.70 s against 51 mm at 0.37 s); open in issue 3"]
 fn floating_block_qiu_2017() {
     let settle = 0.5;
     let yaml = format!(
@@ -254,13 +254,16 @@ bodies:
     assert!(amp(&late) < amp(&early), "heave amplitude not decreasing");
 }
 
+/// Δt ≤ 0.5 ms at CFL 0.1 (measured 2026-12-17): the water squeezed out from under the landing
+/// box runs at 5 m/s along the floor through a gap of one or two particles, and at CFL 0.2
+/// (0.4) the guard trips at t = 0.54 s (0.55 s) as the box lands; at Δt ≤ 1 ms the sloshing
+/// after the landing throws a particle out of the tank's corner at t = 1.04 s.
 #[test]
-#[ignore = "fails: the fluid squeezed out between the box and the floor reaches 55 m/s and trips the guard at t = 0.52 s; open in issue 3"]
 fn dense_box_sinks_and_rests_on_the_floor() {
     let yaml = "dim: 2
 fluid: {spacing: 0.005, viscosity: 0.01}
 solver: {eta: 0.001}
-time: {dt: 0.001, cfl: 0.4, duration: 2.0}
+time: {dt: 0.0005, cfl: 0.1, duration: 2.0}
 tank: {min: [0, 0], max: [0.3, 0.3]}
 fluid_blocks: [{min: [0, 0], max: [0.3, 0.22]}]
 settle: {time: 0.3, damping: 5.0}
@@ -352,42 +355,46 @@ fn wrenches_are_thread_independent() {
     assert_eq!(a, b, "wrenches differ between 1 and 2 threads");
 }
 
-/// A bar pinned at its foot in a 1 m/s stream (periodic tank, no gravity) bends downstream.
+/// A bar pinned at its foot in a 1 m/s stream (periodic tank, no gravity) bends downstream. The
+/// bar (urdf/elastic_bar.urdf, 0.2 × 0.02 m in 2D, 1200 kg/m³) stands on the floor of a channel
+/// twice its height, its bottom 0.02 m pinned; the drive holds the mean stream at 1 m/s and its
+/// damping zone clears the wake before the period brings it round. Overlapping clusters (radius
+/// 0.03 m) give the bar bending; one cluster would turn it about its foot as a rigid rod.
 #[test]
-#[ignore = "fails: the guard trips at step 6 (75.9 m/s) when the 1 m/s stream meets the deformable bar, now that its pinned particles are truly held by the drive (step 14 before); open in issue 3"]
 fn pinned_bar_bends_downstream() {
     let yaml = "dim: 2
 fluid: {spacing: 0.005, viscosity: 0.01}
 solver: {eta: 0.001}
-time: {dt: 0.0005, cfl: 0.4, duration: 0.3}
+time: {dt: 0.0005, cfl: 0.2, duration: 0.3}
 gravity: [0, 0, 0]
-tank: {min: [0, 0], max: [0.4, 0.25], periodic: [x]}
-fluid_blocks: [{min: [0, 0], max: [0.4, 0.25], velocity: [1.0, 0]}]
+tank: {min: [0, 0], max: [0.6, 0.4], periodic: [x]}
+fluid_blocks: [{min: [0, 0], max: [0.6, 0.4], velocity: [1.0, 0]}]
+drive: {velocity: [1.0, 0], time_constant: 0.1, damping_zone: {min: [0.45, 0], max: [0.6, 0.4], time_constant: 0.05}}
 bodies:
   - name: bar
     urdf: package://fluid_node/elastic_bar.urdf
-    pose: {xyz: [0.15, 0, 0.11], rpy: [0, -1.5707963267948966, 0]}
+    pose: {xyz: [0.2, 0, 0.1], rpy: [0, -1.5707963267948966, 0]}
     kind: deformable
     density: 1200
-    msm: {alpha: 0.05, damping: 5, pinned: {min: [-1, -1, -1], max: [0.02, 1, 1]}}
+    msm: {alpha: 0.3, damping: 5, cluster_radius: 0.03, pinned: {min: [-1, -1, -1], max: [-0.08, 1, 1]}}
 ";
     let mut w = world_from("pinned_bar", yaml, &[]);
     let AnyWorld::D2(w) = &mut w else {
         unreachable!()
     };
+    let rest = w.bodies.list[0].particle_positions();
     pool(2).install(|| {
         while w.time() < 0.3 {
             w.step().unwrap_or_else(|e| panic!("guard tripped: {e}"));
         }
     });
-    // Deflection along the bar: mean x offset from the foot in five bins of height.
-    let b = &w.bodies.list[0];
-    let x0 = 0.15;
-    let pts = b.particle_positions();
+    // Deflection along the bar: mean downstream displacement in five bins of rest height (the
+    // bar's arc length: it stood from z = 0 to 0.2).
+    let pts = w.bodies.list[0].particle_positions();
     let mut bins = [(0.0f64, 0usize); 5];
-    for p in &pts {
-        let k = (((p.z - 0.01) / 0.2 * 5.0).floor() as isize).clamp(0, 4) as usize;
-        bins[k].0 += p.x - x0;
+    for (p0, p) in rest.iter().zip(&pts) {
+        let k = ((p0.z / 0.2 * 5.0).floor() as isize).clamp(0, 4) as usize;
+        bins[k].0 += p.x - p0.x;
         bins[k].1 += 1;
     }
     let w_of: Vec<f64> = bins.iter().map(|(s, n)| s / *n as f64).collect();

@@ -9,6 +9,7 @@
 
 use super::boundary::Boundary;
 use super::domain::Domain;
+use super::pressure::pcisph::Movable;
 use super::shape_matching::{MsmParams, ShapeMatching};
 use super::{Real, Vect};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -317,6 +318,40 @@ impl Bodies {
                         boundary.v[r.start + k] = to_sim::<D>(&d.u[k]);
                     }
                 }
+            }
+        }
+    }
+
+    /// The shape-matched particles PCISPH moves with its pressure ([`Movable`]): where each
+    /// free particle ends the step under eq. 9 without the fluid's force (its velocity, the pull
+    /// to its goal and gravity), and 1/m per unit depth (`depth`: depth_2d in 2D, else 1).
+    /// Pinned particles follow their drive and are left out.
+    pub fn deformable_predictions<const D: usize>(
+        &self,
+        boundary: &Boundary<D>,
+        gravity: &Vect<D>,
+        dt: f64,
+        depth: f64,
+        out: &mut Vec<Movable<D>>,
+    ) {
+        out.clear();
+        let g = from_sim::<D>(gravity);
+        for b in &self.list {
+            let Some(d) = &b.deformable else { continue };
+            let mut goal = vec![Vector3::zeros(); d.x.len()];
+            d.model.goals(&d.x, &d.params, &mut goal);
+            let pinned = d.model.pinned();
+            for k in 0..d.x.len() {
+                if pinned[k] {
+                    continue;
+                }
+                let step = d.u[k] * dt + (goal[k] - d.x[k]) * d.params.alpha + g * (dt * dt);
+                let index = b.range.start + k;
+                out.push(Movable {
+                    index: index as u32,
+                    inv_mass: (depth / d.mass[k]) as Real,
+                    base: boundary.x[index] + to_sim::<D>(&step),
+                });
             }
         }
     }

@@ -84,10 +84,12 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub walls: &'a Boundary<D>,
 }
 
-/// Summation density at positions `x` (current or predicted) into `out`.
+/// Summation density at positions `x` (current or predicted) into `out`, against the walls
+/// at `wall_x` (`nb.walls.x` now, their predicted positions with predicted fluid positions).
 pub fn compute_density<const D: usize>(
     nb: &Neighbourhood<D>,
     x: &[Vect<D>],
+    wall_x: &[Vect<D>],
     mass: Real,
     out: &mut [Real],
 ) {
@@ -104,7 +106,7 @@ pub fn compute_density<const D: usize>(
             let mut sb = 0.0;
             for &b in nb.fb.of(i) {
                 let b = b as usize;
-                sb += nb.walls.psi[b] * k.w(nb.domain.delta(xi, &nb.walls.x[b]).norm());
+                sb += nb.walls.psi[b] * k.w(nb.domain.delta(xi, &wall_x[b]).norm());
             }
             *rho = mass * sw + sb;
         });

@@ -9,7 +9,7 @@ use super::fluid::{compute_density, Fluid, Neighbourhood};
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
 use super::neighbours::{NeighbourLists, PairValues};
-use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
+use super::pressure::pcisph::{lattice_w_sum, Movable, Pcisph, PcisphParams, SolveReport};
 use super::pressure::{wcsph, Method};
 use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence, TurbulenceParams};
@@ -117,6 +117,13 @@ pub struct World<const D: usize> {
     /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
     /// while reading the walls).
     wall_pressure: Vec<Real>,
+    /// Boundary positions at the end of the step, `x_b + v_b Δt`, where PCISPH's predicted
+    /// fluid positions meet the walls (shape-matched particles: `movable`); empty while no body
+    /// moves.
+    walls_x_pred: Vec<Vect<D>>,
+    /// Shape-matched particles, which PCISPH moves with its pressure (see
+    /// `Bodies::deformable_predictions`).
+    movable: Vec<Movable<D>>,
     /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
     ff_grad: PairValues<Vect<D>>,
     fb_grad: PairValues<Vect<D>>,
@@ -199,6 +206,8 @@ impl<const D: usize> World<D> {
             fb: NeighbourLists::default(),
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
+            walls_x_pred: Vec::new(),
+            movable: Vec::new(),
             ff_grad: PairValues::default(),
             fb_grad: PairValues::default(),
             time: 0.0,
@@ -349,6 +358,22 @@ impl<const D: usize> World<D> {
                 .place(&mut self.walls, &self.domain, self.time, dt as f64);
             self.wall_grid.rebuild(&self.walls.x);
             self.update_body_volumes();
+            let (x, v) = (&self.walls.x, &self.walls.v);
+            self.walls_x_pred.resize(x.len(), Vect::zeros());
+            self.walls_x_pred
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(b, y)| *y = x[b] + v[b] * dt);
+            self.bodies.deformable_predictions(
+                &self.walls,
+                &self.params.gravity,
+                dt as f64,
+                self.depth_scale(),
+                &mut self.movable,
+            );
+        } else {
+            self.walls_x_pred.clear();
+            self.movable.clear();
         }
         let place_ms = ms(t0);
         let t0 = Instant::now();
@@ -394,7 +419,13 @@ impl<const D: usize> World<D> {
             walls: &self.walls,
         };
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
-        compute_density(&nb, &self.fluid.x, mass, &mut self.fluid.density);
+        compute_density(
+            &nb,
+            &self.fluid.x,
+            &self.walls.x,
+            mass,
+            &mut self.fluid.density,
+        );
         let n = self.fluid.len();
         st.density_error_avg =
             (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
@@ -434,6 +465,8 @@ impl<const D: usize> World<D> {
                 dt,
                 &self.params.pcisph,
                 self.params.background_pressure,
+                &mut self.walls_x_pred,
+                &self.movable,
             ),
             Method::Wcsph => {
                 wcsph::solve(

@@ -30,6 +30,18 @@ pub struct Pcisph<const D: usize> {
     last_failed: bool,
 }
 
+/// A boundary particle that PCISPH moves with its pressure: a shape-matched particle, whose
+/// motion over the step is its own (eq. 9) plus Δt² f/m with f the fluid's pressure force on it.
+#[derive(Clone, Copy, Debug)]
+pub struct Movable<const D: usize> {
+    /// Index in the boundary arrays.
+    pub index: u32,
+    /// 1/m in the simulation's units (2D: per unit depth), 1/kg.
+    pub inv_mass: Real,
+    /// Where the particle ends the step without the pressure force.
+    pub base: Vect<D>,
+}
+
 /// What one solve did.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SolveReport {
@@ -65,6 +77,8 @@ impl<const D: usize> Pcisph<D> {
         dt: Real,
         params: &PcisphParams,
         background_pressure: Real,
+        walls_pred: &mut [Vect<D>],
+        movable: &[Movable<D>],
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
@@ -100,6 +114,9 @@ impl<const D: usize> Pcisph<D> {
                 .for_each(|p| *p = pb + (*p - pb) * warm);
             fluid.pressure_accel.par_iter_mut().for_each(|a| *a *= warm);
         }
+        for mv in movable {
+            walls_pred[mv.index as usize] = mv.base;
+        }
         let mut report = SolveReport::default();
         loop {
             // Predict positions with the current pressure force.
@@ -119,7 +136,16 @@ impl<const D: usize> Pcisph<D> {
                         *xp = y;
                     });
             }
-            compute_density(nb, &self.x_pred, mass, &mut self.rho_pred);
+            // Moving bodies' particles move on over the step as the fluid does: predicting the fluid
+            // against walls held at the start of the step leaves the compression a body makes
+            // by moving to the next step (measured: a 2500 kg/m³ box sinking at 0.5 m/s towards
+            // the floor built up a pressure spike of 17× its weight three particles above it).
+            let wall_x = if walls_pred.is_empty() {
+                &nb.walls.x[..]
+            } else {
+                &walls_pred[..]
+            };
+            compute_density(nb, &self.x_pred, wall_x, mass, &mut self.rho_pred);
             // Eq. 7, p += δ ρ_err, with the pressure clamped at 0 (no tension: under-dense
             // free-surface particles must not pull). The error itself is not clamped, so that
             // a warm-started pressure that is too high can come down.
@@ -141,6 +167,19 @@ impl<const D: usize> Pcisph<D> {
                 rho0,
                 &mut fluid.pressure_accel,
             );
+            // Shape-matched particles answer this pressure within the step, as the fluid's own
+            // particles do: coupled a step late, a light particle is pushed by a pressure
+            // that its own motion has already relieved (measured: a 1200 kg/m³ bar at α = 0.1
+            // in a 1 m/s stream threw particles out of the bar at step 105).
+            move_with_pressure(
+                nb,
+                &fluid.x,
+                &fluid.pressure,
+                p_wall,
+                (mass, rho0, dt),
+                movable,
+                walls_pred,
+            );
             report.iterations += 1;
             report.predicted_error = err as Real;
             let converged = err <= params.eta as f64;
@@ -153,6 +192,32 @@ impl<const D: usize> Pcisph<D> {
             }
         }
         report
+    }
+}
+
+/// Predicted positions of the movable boundary particles under the pressure `p`: base + Δt²
+/// f/m, f = Σ_i m Ψ_b (p_i + p_b) ∇W_ib / ρ0², the reaction of eq. 5's wall term (the pressure
+/// part of `boundary::reaction_forces`).
+fn move_with_pressure<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    p: &[Real],
+    p_wall: &[Real],
+    (mass, rho0, dt): (Real, Real, Real),
+    movable: &[Movable<D>],
+    walls_pred: &mut [Vect<D>],
+) {
+    let (walls, k, c) = (nb.walls, nb.kernel, mass / (rho0 * rho0) * dt * dt);
+    for mv in movable {
+        let b = mv.index as usize;
+        let xb = &walls.x[b];
+        let mut f = Vect::<D>::zeros();
+        for &i in nb.bf.of(b) {
+            let i = i as usize;
+            let d = nb.domain.delta(&x[i], xb);
+            f += k.grad(&d, d.norm()) * (p[i] + p_wall[b]);
+        }
+        walls_pred[b] = mv.base + f * (c * walls.psi[b] * mv.inv_mass);
     }
 }
 
