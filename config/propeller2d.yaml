@@ -9,7 +9,10 @@
 # Measured (fluid_bench propeller2d, 2026-12-14): stable for the whole 1 s. At Δt = 0.002 s the
 # guard trips at step 23 (0.5 m/s) and step 14 (1 m/s), and also with the propeller rigid
 # (kind: fixed, step 10 at 1 m/s): the blades are thinner than r0 (0.0064 m in the section).
-# 1 m/s runs 1 s at Δt = 0.0005 s.
+# 1 m/s runs 1 s at Δt = 0.0005 s. Since the pressure solve moves the blades' particles, the whole
+# 1 s at 0.5 m/s runs at Δt = 0.002 s (measured 2026-12-17, 6.6 ms/step), but coarsened to 2,600
+# fluid particles the blades then deform 4.9 mm (0.4 r0) in the first 10 steps, over the smoke
+# test's 0.25 r0 (tests/paper_scenes.rs), not yet understood: the step stays at 0.001 s.
 dim: 2
 fluid:
   spacing: 0.008
