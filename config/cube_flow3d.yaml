@@ -1,7 +1,9 @@
 # The paper's Fig. 5: a fixed cube (urdf/box.urdf, 0.1 m) in a 20 m/s stream, periodic along x
-# with a period of 8 body lengths, no gravity, r0 = 0.01 m: about 100k fluid particles. Δt is
-# CFL-limited (0.4·h/v_max). The run lasts until the stream has passed 3 body lengths
-# (0.3 m / 20 m/s); fluid_bench reports wake_fraction then.
+# with a period of 8 body lengths, no gravity, r0 = 0.01 m: about 100k fluid particles. A
+# background pressure of 4ρU² (1.6 MPa) stands in for the ambient pressure of a fluid with no
+# free surface (see cube_flow2d.yaml). Δt is CFL-limited, 0.3·h/(v_max + √(p_b/ρ0)). The run
+# lasts until the stream has passed 3 body lengths (0.3 m / 20 m/s); fluid_bench reports
+# wake_fraction then.
 dim: 3
 fluid:
   spacing: 0.01
@@ -11,9 +13,10 @@ fluid:
 solver:
   method: pcisph
   eta: 0.005
+  background_pressure: 1600000
 time:
   dt: 0.0004
-  cfl: 0.2
+  cfl: 0.3
   duration: 0.015
   max_speed: 80
 gravity: [0, 0, 0]

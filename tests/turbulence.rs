@@ -14,7 +14,8 @@ fn world_from(name: &str, yaml: &str, overrides: &[(String, String)]) -> AnyWorl
     build(&scene, &file).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A case's scene with the stream at `speed` m/s along x instead of 20 m/s.
+/// A case's scene with the stream at `speed` m/s along x instead of 20 m/s, and its background
+/// pressure kept at 4ρU² (1.6 MPa at 20 m/s).
 fn stream_yaml(case: &str, speed: f64) -> String {
     let s = cases::find(case).unwrap().scene;
     let (from, to) = if case.ends_with("2d") {
@@ -22,8 +23,12 @@ fn stream_yaml(case: &str, speed: f64) -> String {
     } else {
         ("velocity: [20, 0, 0]", format!("velocity: [{speed}, 0, 0]"))
     };
-    assert!(s.contains(from));
-    s.replace(from, &to)
+    let pb = "background_pressure: 1600000";
+    assert!(s.contains(from) && s.contains(pb));
+    s.replace(from, &to).replace(
+        pb,
+        &format!("background_pressure: {}", 4000.0 * speed * speed),
+    )
 }
 
 fn ex<const D: usize>() -> fluid_node::sim::Vect<D> {
@@ -112,20 +117,22 @@ fn stream_3d_overrides() -> (String, Vec<(String, String)>) {
         .replace("xyz: [0.2, 0.18, 0.18]", "xyz: [0.2, 0.125, 0.125]");
     (
         yaml,
-        vec![set("fluid.spacing", "0.0125"), set("time.dt", "0.002")],
+        vec![
+            set("fluid.spacing", "0.0125"),
+            set("time.dt", "0.002"),
+            set("time.cfl", "null"),
+        ],
     )
 }
 
+/// Table I's Δt = 2 ms, fixed (the 1 m/s stream's CFL limit would lie near it).
 fn stream_2d_overrides() -> Vec<(String, String)> {
-    vec![set("time.dt", "0.002")]
+    vec![set("time.dt", "0.002"), set("time.cfl", "null")]
 }
 
-/// Open (measured with the default separation_threshold 0.5): over 150 steps, of 419 SP-steps 40
-/// are on the front face and 126 on the front halves of the side faces, and 39 of 650 shed
-/// particles sit next to the upstream face: PCISPH velocity jitter at the stagnation face and the
-/// outward deflection at the front corners during the impulsive start pass the test u_diff·n < 0.
+/// 150 steps of Δt = 2 ms (3 body lengths) of the 1 m/s stream past the square (cube_flow2d with
+/// its background pressure of 4ρU²).
 #[test]
-#[ignore = "measured: 40/419 SP-steps on the front face, 126 ahead of the centre, 39/650 sheds next to the upstream face"]
 fn separation_geometry_square_2d() {
     let mut w = world_from(
         "cube_flow2d",
@@ -136,11 +143,8 @@ fn separation_geometry_square_2d() {
     pool(2).install(|| check_separation(w, 150, "square 2D"));
 }
 
-/// Open (measured with the default separation_threshold 0.5): over 60 steps none of 1019
-/// SP-steps is on the front face, but 52 are on the front halves of the side faces (the front
-/// corners' outward deflection), and 48 of 2578 shed particles sit next to the upstream face.
+/// 60 steps of Δt = 2 ms of the 1 m/s stream past the cube (coarsened, above).
 #[test]
-#[ignore = "measured: 0/1019 SP-steps on the front face but 52 ahead of the centre; 48/2578 sheds next to the upstream face"]
 fn separation_geometry_cube_3d() {
     let (yaml, ov) = stream_3d_overrides();
     let mut w = world_from("cube_flow3d", &yaml, &ov);
@@ -515,10 +519,7 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
     f
 }
 
-/// Open: measured wake_fraction 0.888 at 0.3 s (goal 0.95); the 3D cube passes (0.987). The
-/// square's front corners shed into the boundary layer of the side faces' front halves.
 #[test]
-#[ignore = "measured wake_fraction 0.888 < 0.95 (2D square, 1 m/s, 0.3 s); 3D passes at 0.987"]
 fn wake_is_behind_not_ahead_2d() {
     let mut any = world_from(
         "cube_flow2d",
@@ -760,4 +761,42 @@ fn crossing_the_periodic_seam_resets_the_turbulence_state() {
     }
     eprintln!("{wrapped} crossings, {kept} particle-steps kept their ω");
     assert!(wrapped > 0 && kept > 0);
+}
+
+/// `fluid_bench --turbulence compare` runs the case off then on and prints the cost ratio
+/// (issue 4's goal on cube_flow3d: on costs at most 35% over off).
+#[test]
+fn bench_compare_prints_the_turbulence_cost_ratio() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fluid_bench"))
+        .args(["cube_flow2d", "--turbulence", "compare", "--steps", "3"])
+        .args(["--particles", "1500", "--threads", "1"])
+        .output()
+        .expect("runs fluid_bench");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let objs: Vec<serde_json::Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+        .collect();
+    assert_eq!(objs.len(), 3, "{stdout}");
+    assert_eq!(objs[0]["turbulence"], false);
+    assert_eq!(objs[1]["turbulence"], true);
+    let (off, on) = (
+        objs[0]["ms_per_step"].as_f64().unwrap(),
+        objs[1]["ms_per_step"].as_f64().unwrap(),
+    );
+    let s = &objs[2];
+    assert_eq!(s["summary"], true);
+    assert_eq!(s["turbulence_off_ms_per_step_median"].as_f64(), Some(off));
+    assert_eq!(s["turbulence_on_ms_per_step_median"].as_f64(), Some(on));
+    let r = s["turbulence_cost_ratio"].as_f64().unwrap();
+    assert!(
+        (r - on / off).abs() <= 1e-12 * r,
+        "ratio {r} against {on} / {off}"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("ratio"));
 }

@@ -32,9 +32,11 @@ struct Args {
     warmup_steps: u64,
     #[arg(long, value_parser = parse_method)]
     method: Option<Method>,
-    /// Solid-induced turbulence on or off (default: as the case's scene says, on for cube_flow*).
-    #[arg(long, value_parser = parse_on_off)]
-    turbulence: Option<bool>,
+    /// Solid-induced turbulence on or off (default: as the case's scene says, on for cube_flow*);
+    /// `compare` runs the case with it off and on, alternately, `--repeat` times each, and the
+    /// summary gives both medians and their ratio, `turbulence_cost_ratio` (on / off).
+    #[arg(long, value_parser = parse_turbulence)]
+    turbulence: Option<Turbulence>,
     /// The turbulence's artificial dissipation (paper IV-D) on or off (default: as the case's
     /// scene says, on for dolphin3d); an error for a case run without turbulence.
     #[arg(long, value_parser = parse_on_off)]
@@ -101,6 +103,22 @@ fn parse_on_off(s: &str) -> Result<bool, String> {
     }
 }
 
+/// `--turbulence`: a fixed setting, or both for the cost ratio.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Turbulence {
+    Set(bool),
+    Compare,
+}
+
+fn parse_turbulence(s: &str) -> Result<Turbulence, String> {
+    match s {
+        "compare" => Ok(Turbulence::Compare),
+        _ => parse_on_off(s)
+            .map(Turbulence::Set)
+            .map_err(|e| format!("{e} or compare")),
+    }
+}
+
 fn parse_method(s: &str) -> Result<Method, String> {
     match s {
         "pcisph" => Ok(Method::Pcisph),
@@ -157,42 +175,77 @@ fn run() -> anyhow::Result<()> {
             .with_context(|| format!("--set {s}: expected KEY=VALUE"))?;
         overrides.push((k.to_string(), v.to_string()));
     }
-    let opts = RunOptions {
+    let mut opts = RunOptions {
         particles: args.particles,
         steps: args.steps,
         warmup_steps: args.warmup_steps,
         method: args.method,
-        turbulence: args.turbulence,
+        turbulence: match args.turbulence {
+            Some(Turbulence::Set(on)) => Some(on),
+            _ => None,
+        },
         dissipation: args.dissipation,
         overrides,
         history: args.history,
     };
-    let mut medians = Vec::new();
+    // Compare: off then on within each repeat, so both see the same machine load.
+    let modes: &[Option<bool>] = if args.turbulence == Some(Turbulence::Compare) {
+        &[Some(false), Some(true)]
+    } else {
+        &[opts.turbulence]
+    };
+    let mut medians: Vec<Vec<f64>> = vec![Vec::new(); modes.len()];
     for run in 0..args.repeat.max(1) {
-        let mut last_report = std::time::Instant::now();
-        let mut progress = |st: &fluid_node::sim::StepStats, ms: f64| {
-            if last_report.elapsed().as_secs_f64() > 2.0 {
-                eprintln!(
-                    "[{name} run {run}] step {} t = {:.4} s, {:.2} ms/step, {} iterations, compression {:.5}",
-                    st.step, st.time, ms, st.iterations, st.density_error_avg
-                );
-                last_report = std::time::Instant::now();
+        for (m, &mode) in modes.iter().enumerate() {
+            opts.turbulence = mode;
+            let mut last_report = std::time::Instant::now();
+            let mut progress = |st: &fluid_node::sim::StepStats, ms: f64| {
+                if last_report.elapsed().as_secs_f64() > 2.0 {
+                    eprintln!(
+                        "[{name} run {run}] step {} t = {:.4} s, {:.2} ms/step, {} iterations, compression {:.5}",
+                        st.step, st.time, ms, st.iterations, st.density_error_avg
+                    );
+                    last_report = std::time::Instant::now();
+                }
+            };
+            let mut out = cases::run(case, &opts, &mut progress)?;
+            out.insert("threads".into(), json!(rayon::current_num_threads()));
+            out.insert("peak_rss_mb".into(), json!(peak_rss_mb()));
+            if let Some(v) = out.get("ms_per_step").and_then(Value::as_f64) {
+                medians[m].push(v);
             }
-        };
-        let mut out = cases::run(case, &opts, &mut progress)?;
-        out.insert("threads".into(), json!(rayon::current_num_threads()));
-        out.insert("peak_rss_mb".into(), json!(peak_rss_mb()));
-        if let Some(v) = out.get("ms_per_step").and_then(Value::as_f64) {
-            medians.push(v);
+            println!("{}", Value::Object(out));
         }
-        println!("{}", Value::Object(out));
     }
-    medians.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    let med = medians.get(medians.len() / 2).copied();
-    println!(
-        "{}",
-        json!({"summary": true, "case": name, "runs": medians.len(), "ms_per_step_median": med,
-               "ms_per_step_runs": medians, "threads": rayon::current_num_threads()})
-    );
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v.get(v.len() / 2).copied()
+    };
+    let threads = rayon::current_num_threads();
+    if modes.len() == 2 {
+        let (off, on) = (median(&mut medians[0]), median(&mut medians[1]));
+        let ratio = on.zip(off).map(|(a, b)| a / b);
+        if let (Some(a), Some(b), Some(r)) = (on, off, ratio) {
+            eprintln!(
+                "{name}: turbulence on {a:.2} / off {b:.2} ms per step, ratio {r:.3} (medians of {} runs each)",
+                medians[1].len()
+            );
+        }
+        println!(
+            "{}",
+            json!({"summary": true, "case": name, "runs": medians[1].len(),
+                   "turbulence_off_ms_per_step_median": off, "turbulence_on_ms_per_step_median": on,
+                   "turbulence_off_ms_per_step_runs": medians[0],
+                   "turbulence_on_ms_per_step_runs": medians[1],
+                   "turbulence_cost_ratio": ratio, "threads": threads})
+        );
+    } else {
+        let med = median(&mut medians[0]);
+        println!(
+            "{}",
+            json!({"summary": true, "case": name, "runs": medians[0].len(), "ms_per_step_median": med,
+                   "ms_per_step_runs": medians[0], "threads": threads})
+        );
+    }
     Ok(())
 }

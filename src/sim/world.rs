@@ -251,10 +251,16 @@ impl<const D: usize> World<D> {
 
     /// The Δt the next step will take.
     pub fn next_dt(&self) -> Real {
-        let c = match self.params.method {
-            Method::Wcsph => self.params.speed_of_sound,
-            Method::Pcisph => 0.0,
-        };
+        // The background pressure pushes particles towards an even arrangement with a stiffness
+        // that grows with p_b: its signal speed √(p_b/ρ0) joins the CFL limit (measured on the
+        // 20 m/s square, p_b = 1.6 MPa, √(p_b/ρ0) = 40 m/s: Δt·(v + √(p_b/ρ0))/h = 0.6 blew up
+        // within 2 steps, 0.3 ran through).
+        let c_b = (self.params.background_pressure / self.fluid.rest_density).sqrt();
+        let c = c_b
+            + match self.params.method {
+                Method::Wcsph => self.params.speed_of_sound,
+                Method::Pcisph => 0.0,
+            };
         cfl_dt(
             self.params.dt_max,
             self.params.cfl,
@@ -528,6 +534,16 @@ impl<const D: usize> World<D> {
         st.coupling_ms = ms(t0) + place_ms;
 
         if let Some(turb) = &mut self.turbulence {
+            // The solid side of the colour-field normals needs the body particles' solid
+            // neighbours; moving bodies rebuilt them above, fixed ones get them once.
+            if self.body_bb.len() != self.walls.len() - first_body {
+                self.body_bb.build(
+                    &self.walls.x[first_body..],
+                    &self.wall_grid,
+                    &self.domain,
+                    h,
+                );
+            }
             // 3-6. Turbulence (Sec. IV): after the coupling, before the position update.
             let ctx = StepContext {
                 kernel: &self.kernel,
@@ -539,8 +555,10 @@ impl<const D: usize> World<D> {
                 ff: &self.ff,
                 fb: &self.fb,
                 bf: &self.bf,
+                bb: &self.body_bb,
                 ff_grad: &self.ff_grad,
                 walls: &self.walls,
+                rest_density: self.fluid.rest_density,
                 first_body,
                 h,
                 dt,

@@ -238,8 +238,13 @@ pub struct StepContext<'a, const D: usize> {
     pub ff: &'a NeighbourLists,
     pub fb: &'a NeighbourLists,
     pub bf: &'a NeighbourLists,
+    /// Solid (tank and body) neighbours of each body particle, indexed from the first body
+    /// particle.
+    pub bb: &'a NeighbourLists,
     pub ff_grad: &'a PairValues<Vect<D>>,
     pub walls: &'a Boundary<D>,
+    /// ρ0, kg/m^D: a solid particle's volume is Ψ/ρ0.
+    pub rest_density: Real,
     /// Index of the first body particle in `walls`.
     pub first_body: usize,
     pub h: Real,
@@ -332,6 +337,11 @@ impl<const D: usize> Turbulence<D> {
     /// the last step; zero when undefined.
     pub fn solid_normal(&self, k: usize) -> Vect<D> {
         self.normals.get(k).copied().unwrap_or_else(Vect::zeros)
+    }
+
+    /// The time-smoothed u_diff of body particle k (the SP test's ū_diff), m/s.
+    pub fn smoothed_u_diff(&self, k: usize) -> Vect<D> {
+        self.u_avg.get(k).copied().unwrap_or_else(Vect::zeros)
     }
 
     /// Whether body particle k was a separation point in the last step.
