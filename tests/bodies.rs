@@ -46,8 +46,9 @@ fn archimedes_sphere_3d() {
         .scene
         .replace("box.urdf", "sphere.urdf")
         // A sphere does not line up with the fluid lattice: its start-up is rougher than the
-        // box's, and at η = 0.5% PCISPH lets it blow up in the first 0.04 s (measured).
-        .replace("eta: 0.005", "eta: 0.001");
+        // box's, and at η = 0.5% PCISPH lets it blow up in the first 0.04 s (measured). At
+        // η = 0.2% it runs, in 92 s against 168 s at 0.1% (buoyancy error 0.45%).
+        .replace("eta: 0.005", "eta: 0.002");
     let case = case_from("archimedes_sphere", yaml, Measure::Buoyancy);
     let out = pool(2)
         .install(|| cases::run(&case, &RunOptions::default(), &mut |_, _| {}))
@@ -201,9 +202,10 @@ fn sphere_draft(w: &World<3>, radius: f64) -> f64 {
 
 #[test]
 fn floating_sphere_3d_ten_seconds() {
+    // η = 0.2%: mean draft 0.05132 m in 78 s; at 0.1% 0.05110 m in 160 s, at 0.5% 0.05170 m.
     let yaml = "dim: 3
 fluid: {spacing: 0.01, viscosity: 0.01}
-solver: {eta: 0.001, warm_start: 0.5}
+solver: {eta: 0.002, warm_start: 0.5}
 time: {dt: 0.002, cfl: 0.4, duration: 10}
 tank: {min: [0, 0, 0], max: [0.2, 0.2, 0.3], periodic: [x, y]}
 fluid_blocks: [{min: [0, 0, 0], max: [0.2, 0.2, 0.16]}]
