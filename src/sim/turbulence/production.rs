@@ -24,7 +24,8 @@
 //!   floor. At a convex corner the colour-field normal bisects the two faces, and fluid rounding a
 //!   windward corner, tangent to either face, has a component along it: measured on the 1 m/s
 //!   square with a background pressure of 4ρU², the front corners' ū_diff·n reached −0.2 m/s
-//!   (the rear corners' −0.37 m/s) and passed the test in 9 of 150 steps. A boundary layer held
+//!   (the rear corners' −0.37 m/s) and made 9 front-face and 7 ahead-of-centre SP-steps in 150
+//!   steps, all at the two corner particles. A boundary layer held
 //!   against the windward side by the stagnation pressure does not separate.
 //! - A BLFP j next to an SP i with x_ji·u_ji > 0 is shed: ω_j = γ (u_ji_tan × n_i) (eq. 10),
 //!   u_ji_tan the part of u_j − u_i tangent to the surface. With several such SPs, the W-weighted
