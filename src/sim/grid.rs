@@ -27,6 +27,9 @@ pub struct Grid<const D: usize> {
     sorted_axis: [Vec<Real>; D],
     cell_of: Vec<u32>,
     fill: Vec<u32>,
+    /// Per cell: whether any particle lies within reach of it (see `mark_reach`); empty when not
+    /// marked, and then every cell may have neighbours.
+    reach: Vec<bool>,
 }
 
 /// The particles of a run of cells: their indices and positions (as vectors and per axis).
@@ -145,12 +148,14 @@ impl<const D: usize> Grid<D> {
             sorted_axis: std::array::from_fn(|_| Vec::new()),
             cell_of: Vec::new(),
             fill: vec![0; total],
+            reach: Vec::new(),
         })
     }
 
     /// Sorts the particles at `x` into cells (stable: equal cells keep index order, so the
     /// neighbour order, and every sum over it, is the same for any thread count).
     pub fn rebuild(&mut self, x: &[Vect<D>]) {
+        self.reach.clear();
         let n = x.len();
         self.cell_of.resize(n, 0);
         let map = self.map;
@@ -191,6 +196,68 @@ impl<const D: usize> Grid<D> {
                 .with_min_len(4096)
                 .for_each(|(m, c)| *c = sx[m][k]);
         }
+    }
+
+    /// Marks the cells whose neighbourhood holds particles, so that queries elsewhere return at
+    /// once: the tank's walls reach a thin shell of the fluid, and most fluid particles have no
+    /// wall neighbour (measured on the 24k dam break: 1.5 ms per step for the fluid–wall lists,
+    /// nearly all of it spent scanning empty rows). Costs a pass over every occupied cell's
+    /// neighbourhood, so it pays for a grid built once (fixed walls), not for one rebuilt each step;
+    /// `rebuild` clears it.
+    pub fn mark_reach(&mut self) {
+        let m = self.map;
+        let total = self.fill.len();
+        let mut reach = vec![false; total];
+        let mut c = [0usize; D];
+        for cell in 0..total {
+            if self.cell_start[cell + 1] == self.cell_start[cell] {
+                continue;
+            }
+            let mut rem = cell;
+            for k in (0..D).rev() {
+                c[k] = rem / m.strides[k];
+                rem %= m.strides[k];
+            }
+            // Every cell within REACH_X along x and REACH along the others, wrapped or clipped.
+            let mut off = [0isize; D];
+            for (k, o) in off.iter_mut().enumerate() {
+                *o = -(if k == 0 { REACH_X } else { REACH } as isize);
+            }
+            'cells: loop {
+                let mut l = 0usize;
+                let mut inside = true;
+                for k in 0..D {
+                    let n = m.dims[k] as isize;
+                    let mut ck = c[k] as isize + off[k];
+                    if m.periodic[k] {
+                        ck = ck.rem_euclid(n);
+                    } else if ck < 0 || ck >= n {
+                        inside = false;
+                    }
+                    l += ck.max(0) as usize * m.strides[k];
+                }
+                if inside {
+                    reach[l] = true;
+                }
+                for (k, o) in off.iter_mut().enumerate() {
+                    let r = if k == 0 { REACH_X } else { REACH } as isize;
+                    *o += 1;
+                    if *o <= r {
+                        continue 'cells;
+                    }
+                    *o = -r;
+                }
+                break;
+            }
+        }
+        self.reach = reach;
+    }
+
+    /// False when no particle of this grid can lie within h of x (only known after
+    /// `mark_reach`).
+    #[inline(always)]
+    pub fn may_have_neighbours(&self, x: &Vect<D>) -> bool {
+        self.reach.is_empty() || self.reach[self.map.linear(&self.map.coords(x))]
     }
 
     /// Calls `f` with the particle indices (and their positions) of the cells that can hold

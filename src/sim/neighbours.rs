@@ -43,6 +43,10 @@ impl NeighbourLists {
                 for (k, range) in ranges.iter_mut().enumerate() {
                     let xi = &queries[c * CHUNK + k];
                     let start = buf.len() as u32;
+                    if !grid.may_have_neighbours(xi) {
+                        *range = (start, start);
+                        continue;
+                    }
                     grid.for_each_adjacent_cell(xi, |c| {
                         let n = c.idx.len();
                         buf.reserve(n);
@@ -228,6 +232,51 @@ mod tests {
             got.sort();
             assert_eq!(got, brute(p, pts, dom, h), "particle {i} at {p:?}");
         }
+        // With the cells out of reach of every particle marked, queries skip them and lose
+        // nothing.
+        g.mark_reach();
+        let mut marked = NeighbourLists::default();
+        marked.build(pts, &g, dom, h);
+        for i in 0..pts.len() {
+            assert_eq!(marked.of(i), nl.of(i), "particle {i}, marked grid");
+        }
+    }
+
+    #[test]
+    fn marked_grid_skips_far_queries_and_keeps_near_ones() {
+        // Targets in one corner, queries everywhere: every list matches brute force, and queries
+        // far from the corner are answered without a scan.
+        let h = 0.1;
+        let dom = Domain::new(Vect::<3>::zeros(), Vect::<3>::repeat(1.0), [false; 3]);
+        let t = random::<3>(200, 0.0, 0.15, 11);
+        let q = random::<3>(1500, 0.0, 1.0, 12);
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&t);
+        g.mark_reach();
+        let mut nl = NeighbourLists::default();
+        nl.build(&q, &g, &dom, h);
+        let mut skipped = 0;
+        for (i, p) in q.iter().enumerate() {
+            let mut got = nl.of(i).to_vec();
+            got.sort();
+            assert_eq!(got, brute(p, &t, &dom, h), "query {i} at {p:?}");
+            skipped += usize::from(!g.may_have_neighbours(p));
+        }
+        assert!(skipped > 1000, "{skipped} of 1500 queries skipped");
+        // A periodic axis wraps the reach across the seam.
+        let dom = Domain::new(Vect::<2>::zeros(), Vect::<2>::new(1.0, 0.5), [true, false]);
+        let t = vec![Vect::<2>::new(0.995, 0.25)];
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&t);
+        g.mark_reach();
+        assert!(
+            g.may_have_neighbours(&Vect::<2>::new(0.05, 0.25)),
+            "across the seam"
+        );
+        assert!(
+            !g.may_have_neighbours(&Vect::<2>::new(0.5, 0.25)),
+            "far from it"
+        );
     }
 
     fn random<const D: usize>(n: usize, lo: Real, hi: Real, seed: u64) -> Vec<Vect<D>> {

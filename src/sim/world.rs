@@ -184,6 +184,7 @@ impl<const D: usize> World<D> {
         let fluid_grid = Grid::new(&domain, h, margin)?;
         let mut wall_grid = Grid::new(&domain, h, margin)?;
         wall_grid.rebuild(&walls.x);
+        wall_grid.mark_reach();
         let fluid = Fluid::new(inside, mass, params.rest_density);
         let turbulence = params
             .turbulence

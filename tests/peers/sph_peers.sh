@@ -9,8 +9,12 @@
 # Environment (all optional):
 #     THREADS=2                 threads of every solver (OMP_NUM_THREADS, rayon)
 #     SIZES="24000 98304"       fluid particle counts
-#     STEPS_SMALL=100 WARMUP_SMALL=20    timed / untimed steps at the first size
-#     STEPS_LARGE=30  WARMUP_LARGE=10    ... at the others
+#     STEPS_SMALL=500 WARMUP_SMALL=20    timed / untimed steps at the first size
+#     STEPS_LARGE=300 WARMUP_LARGE=20    ... at the others
+#         The timed window must cover the column's collapse: over the first ~0.12 s
+#         SPlisHSPlasH's mean compression passes through zero (0.68% at step 1, 0.0006% at step
+#         21, 0.3% by step 300 at 24k), so a short window measured it 7× below its level over
+#         0.5 s (0.021% over steps 20-120, 0.154% over 20-520).
 #     SPH_PEERS_VENV=target/sph-peers-venv   venv for pysplishsplash, numpy, pyyaml
 #     SPH_PEERS_OUT=target/sph-peers         results.jsonl, peers.csv, logs, SPlisHSPlasH scenes
 #     OMP_WAIT_POLICY           passed through to SPlisHSPlasH when set (default: libgomp's own)
@@ -97,9 +101,9 @@ LOAD_START=$(cut -d' ' -f1-3 /proc/loadavg)
 first=1
 for N in $SIZES; do
     if [ $first = 1 ]; then
-        STEPS=${STEPS_SMALL:-100} WARM=${WARMUP_SMALL:-20}
+        STEPS=${STEPS_SMALL:-500} WARM=${WARMUP_SMALL:-20}
     else
-        STEPS=${STEPS_LARGE:-30} WARM=${WARMUP_LARGE:-10}
+        STEPS=${STEPS_LARGE:-300} WARM=${WARMUP_LARGE:-20}
     fi
     first=0
     bench=(target/release/fluid_bench dambreak3d --particles "$N" --threads "$THREADS"
