@@ -10,6 +10,7 @@
 use super::boundary::Boundary;
 use super::domain::Domain;
 use super::pressure::pcisph::Movable;
+use super::pressure::rigid_coupling::RigidMover;
 use super::shape_matching::{MsmParams, ShapeMatching};
 use super::{Real, Vect};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -353,6 +354,57 @@ impl Bodies {
                     base: boundary.x[index] + to_sim::<D>(&step),
                 });
             }
+        }
+    }
+
+    /// The released dynamic rigid bodies as PCISPH moves them ([`RigidMover`]): how each would
+    /// move over the step from t under gravity and its applied wrench alone, and its inverse
+    /// mass and inertia per unit depth (`depth`: depth_2d in 2D, else 1). Contact is left to
+    /// [`Bodies::advance`]: it acts in sub-steps the pressure solve does not see.
+    pub fn rigid_predictions<const D: usize>(
+        &self,
+        gravity: &Vect<D>,
+        t: f64,
+        dt: f64,
+        depth: f64,
+        out: &mut Vec<RigidMover<D>>,
+    ) {
+        out.clear();
+        let g = from_sim::<D>(gravity);
+        for b in &self.list {
+            if b.kind != BodyKind::Dynamic || t < b.hold_until {
+                continue;
+            }
+            let c = b.com_world();
+            let rot = b.pose.rotation.to_rotation_matrix();
+            let inertia = rot * b.inertia * rot.transpose();
+            let mut inv_inertia = if D == 2 {
+                let mut m = Matrix3::zeros();
+                m[(1, 1)] = 1.0 / inertia[(1, 1)].max(1e-12);
+                m
+            } else {
+                inertia.try_inverse().unwrap_or_else(Matrix3::zeros)
+            };
+            inv_inertia *= depth;
+            let mut w = b.angular_velocity + inv_inertia * b.applied_torque * (dt / depth);
+            let mut v = b.velocity + (g + b.applied_force / b.mass) * dt;
+            if D == 2 {
+                v.y = 0.0;
+                w.x = 0.0;
+                w.z = 0.0;
+            }
+            out.push(RigidMover {
+                range: b.range.clone(),
+                offset: b
+                    .local
+                    .iter()
+                    .map(|p| (b.pose * point(p)).coords - c)
+                    .collect(),
+                inv_mass: depth / b.mass,
+                inv_inertia,
+                base_velocity: v,
+                base_angular_velocity: w,
+            });
         }
     }
 

@@ -10,6 +10,7 @@ use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
 use super::neighbours::{NeighbourLists, PairValues};
 use super::pressure::pcisph::{lattice_w_sum, Movable, Pcisph, PcisphParams, SolveReport};
+use super::pressure::rigid_coupling::RigidMover;
 use super::pressure::{wcsph, Method};
 use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence, TurbulenceParams};
@@ -124,6 +125,9 @@ pub struct World<const D: usize> {
     /// Shape-matched particles, which PCISPH moves with its pressure (see
     /// `Bodies::deformable_predictions`).
     movable: Vec<Movable<D>>,
+    /// Released dynamic rigid bodies, which PCISPH moves with its pressure (see
+    /// `pressure::rigid_coupling`).
+    rigid_movers: Vec<RigidMover<D>>,
     /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
     ff_grad: PairValues<Vect<D>>,
     fb_grad: PairValues<Vect<D>>,
@@ -209,6 +213,7 @@ impl<const D: usize> World<D> {
             wall_pressure: Vec::new(),
             walls_x_pred: Vec::new(),
             movable: Vec::new(),
+            rigid_movers: Vec::new(),
             ff_grad: PairValues::default(),
             fb_grad: PairValues::default(),
             time: 0.0,
@@ -378,9 +383,17 @@ impl<const D: usize> World<D> {
                 self.depth_scale(),
                 &mut self.movable,
             );
+            self.bodies.rigid_predictions(
+                &self.params.gravity,
+                self.time,
+                dt as f64,
+                self.depth_scale(),
+                &mut self.rigid_movers,
+            );
         } else {
             self.walls_x_pred.clear();
             self.movable.clear();
+            self.rigid_movers.clear();
         }
         let place_ms = ms(t0);
         let t0 = Instant::now();
@@ -474,6 +487,7 @@ impl<const D: usize> World<D> {
                 self.params.background_pressure,
                 &mut self.walls_x_pred,
                 &self.movable,
+                &self.rigid_movers,
             ),
             Method::Wcsph => {
                 wcsph::solve(

@@ -2,6 +2,7 @@
 //! Teschner 2007, the baseline of the stability study), sharing the pressure force.
 
 pub mod pcisph;
+pub mod rigid_coupling;
 pub mod wcsph;
 
 use super::fluid::Neighbourhood;

@@ -6,6 +6,7 @@ use super::super::fluid::{compute_density, Fluid, Neighbourhood};
 use super::super::kernel::CubicSpline;
 use super::super::{reduce, Real, Vect};
 use super::pressure_accelerations;
+use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};
 use rayon::prelude::*;
 
 /// Convergence settings.
@@ -79,6 +80,7 @@ impl<const D: usize> Pcisph<D> {
         background_pressure: Real,
         walls_pred: &mut [Vect<D>],
         movable: &[Movable<D>],
+        rigid: &[RigidMover<D>],
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
@@ -117,6 +119,8 @@ impl<const D: usize> Pcisph<D> {
         for mv in movable {
             walls_pred[mv.index as usize] = mv.base;
         }
+        let consts = (mass, rho0, dt);
+        move_rigid_with_pressure(nb, &fluid.x, None, consts, rigid, walls_pred);
         let mut report = SolveReport::default();
         loop {
             // Predict positions with the current pressure force.
@@ -178,6 +182,15 @@ impl<const D: usize> Pcisph<D> {
                 p_wall,
                 (mass, rho0, dt),
                 movable,
+                walls_pred,
+            );
+            // Rigid bodies likewise, as whole bodies (see `rigid_coupling`).
+            move_rigid_with_pressure(
+                nb,
+                &fluid.x,
+                Some((&fluid.pressure, p_wall)),
+                consts,
+                rigid,
                 walls_pred,
             );
             report.iterations += 1;
