@@ -220,18 +220,31 @@ fn move_with_pressure<const D: usize>(
     movable: &[Movable<D>],
     walls_pred: &mut [Vect<D>],
 ) {
-    let (walls, k, c) = (nb.walls, nb.kernel, mass / (rho0 * rho0) * dt * dt);
+    let (walls, c) = (nb.walls, mass / (rho0 * rho0) * dt * dt);
     for mv in movable {
         let b = mv.index as usize;
-        let xb = &walls.x[b];
-        let mut f = Vect::<D>::zeros();
-        for &i in nb.bf.of(b) {
-            let i = i as usize;
-            let d = nb.domain.delta(&x[i], xb);
-            f += k.grad(&d, d.norm()) * (p[i] + p_wall[b]);
-        }
+        let f = pressure_sum(nb, x, p, p_wall, b);
         walls_pred[b] = mv.base + f * (c * walls.psi[b] * mv.inv_mass);
     }
+}
+
+/// Σ_i (p_i + p_b) ∇W_ib over boundary particle b's fluid neighbours: its pressure force is
+/// m Ψ_b / ρ0² times this.
+pub(super) fn pressure_sum<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    p: &[Real],
+    p_wall: &[Real],
+    b: usize,
+) -> Vect<D> {
+    let xb = &nb.walls.x[b];
+    let mut f = Vect::<D>::zeros();
+    for &i in nb.bf.of(b) {
+        let i = i as usize;
+        let d = nb.domain.delta(&x[i], xb);
+        f += nb.kernel.grad(&d, d.norm()) * (p[i] + p_wall[b]);
+    }
+    f
 }
 
 /// Σ_{j≠i} |∇W_ij|² over a square (2D) or cubic (3D) lattice of the given spacing.

@@ -14,6 +14,7 @@
 use super::super::bodies::{from_sim, to_sim};
 use super::super::fluid::Neighbourhood;
 use super::super::{reduce, Real, Vect};
+use super::pcisph::pressure_sum;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -45,7 +46,7 @@ fn pressure_wrench<const D: usize>(
     mass_over_rho02: Real,
     mover: &RigidMover<D>,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    let (walls, k) = (nb.walls, nb.kernel);
+    let walls = nb.walls;
     let start = mover.range.start;
     let parts: Vec<[Vector3<f64>; 2]> = mover
         .offset
@@ -55,13 +56,7 @@ fn pressure_wrench<const D: usize>(
             let mut s = [Vector3::zeros(); 2];
             for (j, r) in chunk.iter().enumerate() {
                 let b = start + c * reduce::CHUNK + j;
-                let xb = &walls.x[b];
-                let mut fb = Vect::<D>::zeros();
-                for &i in nb.bf.of(b) {
-                    let i = i as usize;
-                    let d = nb.domain.delta(&x[i], xb);
-                    fb += k.grad(&d, d.norm()) * (p[i] + p_wall[b]);
-                }
+                let fb = pressure_sum(nb, x, p, p_wall, b);
                 let fb = from_sim::<D>(&(fb * (mass_over_rho02 * walls.psi[b])));
                 s[0] += fb;
                 s[1] += r.cross(&fb);
