@@ -149,6 +149,56 @@ bodies:
     );
 }
 
+/// A dynamic body lighter than the water it pushes aside, released fully submerged, feels a
+/// force that does not alternate from step to step. Coupled explicitly (the fluid predicted
+/// against the body's start-of-step velocity) the floating block's force alternated by about
+/// ±100 N/m about its weight of 9.2 N/m, so consecutive deviations were anti-correlated
+/// (lag-1 autocorrelation near −1); noise has about 0 and a smooth force about +1. Measured on
+/// this scene: −0.994 (rms 91 N/m) coupled explicitly, 0.818 (rms 2.7 N/m) with the body in the
+/// pressure solve. The alternation needs the deep water and this resolution: at 2.4 mm, or in
+/// 80 mm of water, the explicit coupling did not alternate either.
+#[test]
+fn light_body_force_does_not_alternate() {
+    let yaml = "dim: 2
+fluid: {spacing: 0.0012, viscosity: 0.001}
+solver: {eta: 0.001}
+time: {dt: 0.0003, cfl: 0.4, duration: 0.5}
+tank: {min: [0, 0], max: [0.15, 0.25]}
+fluid_blocks: [{min: [0, 0], max: [0.15, 0.22]}]
+settle: {time: 0.1, damping: 5.0}
+bodies:
+  - name: block
+    urdf: package://fluid_node/floating_block.urdf
+    pose: {xyz: [0.075, 0, 0.08]}
+    kind: dynamic
+    density: 800.52
+    release_time: 0.1
+";
+    let mut w = world_from("light_body", yaml, &[]);
+    let AnyWorld::D2(w) = &mut w else {
+        unreachable!()
+    };
+    let mut f: Vec<f64> = Vec::new();
+    pool(2).install(|| {
+        while w.time() < 0.16 {
+            w.step().unwrap();
+            if w.time() > 0.11 {
+                f.push(w.bodies.list[0].wrench.force.z);
+            }
+        }
+    });
+    let mean = f.iter().sum::<f64>() / f.len() as f64;
+    let d: Vec<f64> = f.iter().map(|x| x - mean).collect();
+    let var = d.iter().map(|x| x * x).sum::<f64>();
+    let lag1 = d.windows(2).map(|p| p[0] * p[1]).sum::<f64>() / var;
+    let rms = (var / d.len() as f64).sqrt();
+    eprintln!("light body: mean force {mean:.3} N/m, rms deviation {rms:.3}, lag-1 autocorrelation {lag1:.3}");
+    assert!(
+        lag1 > -0.5,
+        "the force alternates step to step: lag-1 autocorrelation {lag1:.3} (rms {rms:.3} N/m about {mean:.3})"
+    );
+}
+
 /// Local maxima (time, value) of a series after a moving average over `window` seconds,
 /// ignoring wiggles smaller than 0.5 mm.
 fn maxima(s: &[(f64, f64)], window: f64) -> Vec<(f64, f64)> {
