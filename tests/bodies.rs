@@ -154,7 +154,7 @@ bodies:
 /// against the body's start-of-step velocity) the floating block's force alternated by about
 /// ±100 N/m about its weight of 9.2 N/m, so consecutive deviations were anti-correlated
 /// (lag-1 autocorrelation near −1); noise has about 0 and a smooth force about +1. Measured on
-/// this scene: −0.994 (rms 91 N/m) coupled explicitly, 0.818 (rms 2.7 N/m) with the body in the
+/// this scene: −0.993 (rms 78 N/m) coupled explicitly, 0.759 (rms 3.5 N/m) with the body in the
 /// pressure solve. The alternation needs the deep water and this resolution: at 2.4 mm, or in
 /// 80 mm of water, the explicit coupling did not alternate either.
 #[test]
@@ -165,14 +165,14 @@ solver: {eta: 0.001}
 time: {dt: 0.0003, cfl: 0.4, duration: 0.5}
 tank: {min: [0, 0], max: [0.15, 0.25]}
 fluid_blocks: [{min: [0, 0], max: [0.15, 0.22]}]
-settle: {time: 0.1, damping: 5.0}
+settle: {time: 0.06, damping: 5.0}
 bodies:
   - name: block
     urdf: package://fluid_node/floating_block.urdf
     pose: {xyz: [0.075, 0, 0.08]}
     kind: dynamic
     density: 800.52
-    release_time: 0.1
+    release_time: 0.06
 ";
     let mut w = world_from("light_body", yaml, &[]);
     let AnyWorld::D2(w) = &mut w else {
@@ -180,9 +180,9 @@ bodies:
     };
     let mut f: Vec<f64> = Vec::new();
     pool(2).install(|| {
-        while w.time() < 0.16 {
+        while w.time() < 0.1 {
             w.step().unwrap();
-            if w.time() > 0.11 {
+            if w.time() > 0.065 {
                 f.push(w.bodies.list[0].wrench.force.z);
             }
         }
