@@ -80,7 +80,7 @@ bodies:
 /// 150 mm tank with 52 mm of water (../shared/reference/floating_block_qiu_2017_experiment.csv).
 /// The block starts one particle spacing (1.2 mm) above the floor: with no fluid under it, no
 /// pressure can act on its underside and it would stay pressed to the floor (the experiment's
-/// block has a water film under it).
+/// block has a water film under it). What slows it: see `slow_body_feels_its_buoyancy`.
 #[test]
 #[ignore = "fails: the block never lifts off: the one-particle film under it carries its weight (8–11 N against 9.2 N) but draws no water in, and the centre stays at 13.2 mm; started 3 r0 up it rises, too slowly (peak 42.5 mm at 0.70 s against 51 mm at 0.37 s); open in issue 3"]
 fn floating_block_qiu_2017() {
@@ -146,6 +146,67 @@ bodies:
         ((t2 - t1) - 0.37).abs() <= 0.037,
         "period {:.3} s, data 0.37 s",
         t2 - t1
+    );
+}
+
+/// Mean vertical fluid force, N/m, on the floating block moving upward at `speed` (kinematic)
+/// in 220 mm of water, over 0.33–0.6 s, its centre then at 86.6–92 mm when it starts at `z0`.
+fn block_force_while_moving(z0: f64, speed: f64) -> f64 {
+    let yaml = format!(
+        "dim: 2
+fluid: {{spacing: 0.0024, viscosity: 0.001, xsph: 0.0}}
+solver: {{eta: 0.001}}
+time: {{dt: 0.0006, duration: 0.6}}
+tank: {{min: [0, 0], max: [0.15, 0.25]}}
+fluid_blocks: [{{min: [0, 0], max: [0.15, 0.22]}}]
+settle: {{time: 0.3, damping: 5.0}}
+bodies:
+  - name: block
+    urdf: package://fluid_node/floating_block.urdf
+    pose: {{xyz: [0.075, 0, {z0}]}}
+    kind: kinematic
+    velocity: [0, 0, {speed}]
+"
+    );
+    let mut w = world_from("slow_body", &yaml, &[]);
+    let AnyWorld::D2(w) = &mut w else {
+        unreachable!()
+    };
+    let (mut sum, mut n) = (0.0, 0);
+    pool(2).install(|| {
+        while w.time() < 0.6 {
+            w.step().unwrap();
+            if w.time() >= 0.33 {
+                sum += w.bodies.list[0].wrench.force.z;
+                n += 1;
+            }
+        }
+    });
+    sum / n as f64
+}
+
+/// A body moving slowly through water at rest feels its buoyancy less a drag of about
+/// ½ρU²·b·C_d: 0.025 N/m for the block at 0.02 m/s (C_d ≈ 2.5), 0.2% of it. Measured: 8.80 N/m
+/// moving against 11.51 held at the window's mean height (Archimedes 11.54), 24% less. The
+/// deficit is mostly a drag: 0.7 N/m at 5 mm/s, 2.7 at 20 mm/s, and the force comes back to
+/// 10.4–10.8 N/m of 11.4 once the block stops. It is the same for μ = 0, 10⁻³ and 10⁻², for
+/// η = 0.0003 and 0.001, with or without side walls (periodic x: 2.3 N/m) and with particle
+/// shifting; it scales with the pressure level: half gravity halves it, and with no gravity a
+/// uniform 1400 Pa background pressure gives 2–4 N/m where 0 Pa gives 0.05–0.2. Removing the
+/// level from eq. 5's p_i + p_j (possible there, where it is uniform) cut it to about 0.5 N/m:
+/// the symmetric pressure force's zeroth-order term, 2 p_i Σ_j V_j ∇W_ij, resists every change
+/// a moving body makes to the particle arrangement, in proportion to the pressure. Sampling the
+/// body at r0/2 instead of r0 takes off 1 N/m of the 2.7. This is what slows the floating block.
+#[test]
+#[ignore = "fails: the moving block feels 24% less than its buoyancy (8.80 against 11.51 N/m held); the symmetric pressure force's drag at low speed, open in issue 3"]
+fn slow_body_feels_its_buoyancy() {
+    let moving = block_force_while_moving(0.08, 0.02);
+    let held = block_force_while_moving(0.0893, 0.0);
+    eprintln!("slow body: {moving:.3} N/m moving at 0.02 m/s, {held:.3} N/m held");
+    assert!(
+        (moving - held).abs() <= 0.02 * held,
+        "moving {moving:.3} N/m, held {held:.3} N/m: a drag of {:.3} N/m where about 0.025 is physical",
+        held - moving
     );
 }
 

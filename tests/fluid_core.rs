@@ -314,6 +314,42 @@ fn pcisph_stops_at_max_iterations_and_says_so() {
     assert!(st.hit_max_iterations);
 }
 
+/// A deep tank at a loose tolerance: with 3 iterations a step the column falls until its mean
+/// compression reaches η = 0.3%; the solves then need tens of iterations. Before a solve that
+/// reaches the limit returned the pressure of its lowest error, one of them carried a growing
+/// mode (its error 0.328% after 40 iterations, 1.66% at the limit of 100) whose pressure
+/// tripped the guard at step 42. (This
+/// tank is 62.5 spacings wide, so a column is removed at the right wall; 63 wide, it held.)
+#[test]
+fn pcisph_deep_tank_at_loose_eta_stays_stable() {
+    let yaml = "dim: 2
+fluid: {spacing: 0.0024, viscosity: 0.001, xsph: 0.0}
+solver: {eta: 0.003}
+time: {dt: 0.0006, duration: 0.15}
+tank: {min: [0, 0], max: [0.15, 0.25]}
+fluid_blocks: [{min: [0, 0], max: [0.15, 0.22]}]
+settle: {time: 0.3, damping: 5.0}
+";
+    let scene = fluid_node::scene::Scene::from_yaml(yaml, "deep.yaml", &[]).unwrap();
+    let fluid_node::scene::AnyWorld::D2(mut w) = build(&scene, "deep.yaml").unwrap() else {
+        unreachable!()
+    };
+    let (mut worst, mut last) = (0.0f32, 0.0f32);
+    pool(2).install(|| {
+        while w.time() < 0.15 {
+            let st = w.step().unwrap_or_else(|e| panic!("{e}"));
+            worst = worst.max(st.max_speed);
+            last = st.density_error_avg;
+        }
+    });
+    eprintln!("deep tank at eta 0.003: max speed {worst:.3} m/s, final compression {last:.5}");
+    assert!(
+        worst < 2.0,
+        "max speed {worst} m/s in a tank settling from rest"
+    );
+    assert!(last <= 2.0 * 0.003, "mean compression {last}");
+}
+
 /// 2D Taylor–Green vortex in a periodic box (../shared/reference/taylor_green_2d_analytic.csv):
 /// the kinetic energy decays as exp(−4νk²t), k = 2π/L. Fits ln KE against t over 0 < t < 2 L/U.
 /// L = 0.2 m, U = 0.1 m/s, 50 particles per L, Re = UL/ν = 100, p_b = ρU². Returns (measured

@@ -312,6 +312,9 @@ fn run_loop<const D: usize>(
     // Pacing restarts from here after a pause or a reset, so the node never races to catch up.
     let (mut pace_wall, mut pace_sim) = (Instant::now(), w.time());
     let mut last_progress = Instant::now();
+    // Solves that stopped at the iteration limit short of eta, reported at most once a second.
+    let (mut unconverged, mut last_unconverged_error) = (0u64, 0.0 as crate::sim::Real);
+    let mut last_warning: Option<Instant> = None;
     let mut paused = false;
     // Output at t = 0 so subscribers see the initial state.
     publish_step(
@@ -465,6 +468,18 @@ fn run_loop<const D: usize>(
             [cloud, tf, wrench],
         );
         summary.publish_time += p0.elapsed().as_secs_f64();
+        if st.hit_max_iterations {
+            unconverged += 1;
+            last_unconverged_error = st.predicted_error;
+        }
+        if unconverged > 0 && last_warning.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+            eprintln!(
+                "fluid_node: warning: {unconverged} pressure solves stopped at solver.max_iterations = {} short of solver.eta = {} since the last warning; last mean compression {:.5}",
+                w.params.pcisph.max_iterations, w.params.pcisph.eta, last_unconverged_error
+            );
+            unconverged = 0;
+            last_warning = Some(Instant::now());
+        }
         if s.progress && last_progress.elapsed() >= Duration::from_secs(1) {
             eprintln!(
                 "t = {:.3} s  step {}  dt {:.2e} s  {} iterations  compression {:.5}  max speed {:.3} m/s  real-time factor {:.2}",

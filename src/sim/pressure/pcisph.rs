@@ -29,6 +29,9 @@ pub struct Pcisph<const D: usize> {
     grad_sq_sum: Real,
     /// The last solve hit the iteration limit: its pressure is no guess to start from.
     last_failed: bool,
+    /// Pressure and its acceleration at the lowest error a long solve has reached (`KEEP_AFTER`).
+    best_p: Vec<Real>,
+    best_ap: Vec<Vect<D>>,
 }
 
 /// A boundary particle that PCISPH moves with its pressure: a shape-matched particle, whose
@@ -51,6 +54,15 @@ pub struct SolveReport {
     pub predicted_error: Real,
     pub hit_max_iterations: bool,
 }
+
+/// A solve past this fraction of its iteration limit keeps the pressure of its lowest error, and
+/// returns that one if it reaches the limit unconverged. The iteration (p += δ ρ_err with the
+/// prototype's δ) can carry a mode that grows by a fraction of a percent per iteration: measured
+/// in a 220 mm deep 2D tank at η = 0.003, where the error fell from 0.391% to 0.328% over 40
+/// iterations, then rose to 1.66% by the limit of 100, and the pressure that came out tripped
+/// the guard the next step. Solves that converge sooner copy nothing (keeping from the 10th
+/// iteration on cost the settled 2D tank, 30 iterations a step, about 10% of its step time).
+const KEEP_AFTER: f64 = 0.5;
 
 impl<const D: usize> Pcisph<D> {
     pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
@@ -122,6 +134,7 @@ impl<const D: usize> Pcisph<D> {
         let consts = (mass, rho0, dt);
         move_rigid_with_pressure(nb, &fluid.x, None, consts, rigid, walls_pred);
         let mut report = SolveReport::default();
+        let mut kept = f64::INFINITY;
         loop {
             // Predict positions with the current pressure force.
             {
@@ -154,14 +167,20 @@ impl<const D: usize> Pcisph<D> {
             // free-surface particles must not pull). The error itself is not clamped, so that
             // a warm-started pressure that is too high can come down.
             let rho_pred = &self.rho_pred;
+            let err = reduce::sum(rho_pred, |_, &r| ((r - rho0).max(0.0)) as f64)
+                / (n.max(1) as f64 * rho0 as f64);
+            // This error is that of the pressure the prediction used, the one about to change.
+            if report.iterations as f64 >= KEEP_AFTER * params.max_iterations as f64 && err < kept {
+                kept = err;
+                self.best_p.clone_from(&fluid.pressure);
+                self.best_ap.clone_from(&fluid.pressure_accel);
+            }
             fluid
                 .pressure
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(1024)
                 .for_each(|(i, p)| *p = (*p + delta * (rho_pred[i] - rho0)).max(0.0));
-            let err = reduce::sum(rho_pred, |_, &r| ((r - rho0).max(0.0)) as f64)
-                / (n.max(1) as f64 * rho0 as f64);
             wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
             pressure_accelerations(
                 nb,
@@ -201,6 +220,15 @@ impl<const D: usize> Pcisph<D> {
             {
                 report.hit_max_iterations = !converged;
                 self.last_failed = !converged;
+                if !converged && kept < err {
+                    fluid.pressure.copy_from_slice(&self.best_p);
+                    fluid.pressure_accel.copy_from_slice(&self.best_ap);
+                    wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
+                    let p = (&fluid.pressure[..], &p_wall[..]);
+                    move_with_pressure(nb, &fluid.x, p.0, p.1, consts, movable, walls_pred);
+                    move_rigid_with_pressure(nb, &fluid.x, Some(p), consts, rigid, walls_pred);
+                    report.predicted_error = kept as Real;
+                }
                 break;
             }
         }
