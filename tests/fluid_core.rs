@@ -318,8 +318,8 @@ fn pcisph_stops_at_max_iterations_and_says_so() {
 /// compression reaches η = 0.3%; the solves then need tens of iterations. Before a solve that
 /// reaches the limit returned the pressure of its lowest error, one of them carried a growing
 /// mode (its error 0.328% after 40 iterations, 1.66% at the limit of 100) whose pressure
-/// tripped the guard at step 42. (This
-/// tank is 62.5 spacings wide, so a column is removed at the right wall; 63 wide, it held.)
+/// tripped the guard at step 42. (This tank is 62.5 spacings wide, so a column is removed at
+/// the right wall; 63 wide, it held.)
 #[test]
 fn pcisph_deep_tank_at_loose_eta_stays_stable() {
     let yaml = "dim: 2

@@ -473,10 +473,7 @@ fn run_loop<const D: usize>(
             last_unconverged_error = st.predicted_error;
         }
         if unconverged > 0 && last_warning.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
-            eprintln!(
-                "fluid_node: warning: {unconverged} pressure solves stopped at solver.max_iterations = {} short of solver.eta = {} since the last warning; last mean compression {:.5}",
-                w.params.pcisph.max_iterations, w.params.pcisph.eta, last_unconverged_error
-            );
+            warn_unconverged(w, unconverged, last_unconverged_error);
             unconverged = 0;
             last_warning = Some(Instant::now());
         }
@@ -507,10 +504,21 @@ fn run_loop<const D: usize>(
             }
         }
     }
+    // Solves since the last warning would otherwise go unreported.
+    if unconverged > 0 {
+        warn_unconverged(w, unconverged, last_unconverged_error);
+    }
     summary.sim_time = w.time();
     summary.wall_time = start.elapsed().as_secs_f64();
     summary.steps = w.steps();
     Ok(summary)
+}
+
+fn warn_unconverged<const D: usize>(w: &World<D>, count: u64, last_error: crate::sim::Real) {
+    eprintln!(
+        "fluid_node: warning: {count} pressure solves stopped at solver.max_iterations = {} short of solver.eta = {} since the last warning; last mean compression {last_error:.5}",
+        w.params.pcisph.max_iterations, w.params.pcisph.eta
+    );
 }
 
 fn index_inputs<const D: usize>(w: &World<D>, bridge: &Bridge) -> Inputs {
