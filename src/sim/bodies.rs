@@ -369,7 +369,8 @@ impl Bodies {
         depth: f64,
         out: &mut Vec<RigidMover<D>>,
     ) {
-        out.clear();
+        // Movers are rebuilt every step; their offset buffers are kept, not reallocated.
+        let mut spare: Vec<Vec<Vector3<f64>>> = out.drain(..).map(|m| m.offset).collect();
         let g = from_sim::<D>(gravity);
         for b in &self.list {
             if b.kind != BodyKind::Dynamic || t < b.hold_until {
@@ -393,13 +394,12 @@ impl Bodies {
                 w.x = 0.0;
                 w.z = 0.0;
             }
+            let mut offset = spare.pop().unwrap_or_default();
+            offset.clear();
+            offset.extend(b.local.iter().map(|p| (b.pose * point(p)).coords - c));
             out.push(RigidMover {
                 range: b.range.clone(),
-                offset: b
-                    .local
-                    .iter()
-                    .map(|p| (b.pose * point(p)).coords - c)
-                    .collect(),
+                offset,
                 inv_mass: depth / b.mass,
                 inv_inertia,
                 base_velocity: v,
