@@ -149,6 +149,49 @@ bodies:
     );
 }
 
+/// A body that starts over a water film of one or two particles gets a warning naming the face;
+/// resting on the face, three spacings off, or near a face with no water, none (see
+/// `thin_film` in scene/bodies.rs).
+#[test]
+fn thin_film_under_a_body_is_warned() {
+    let warnings = |z: f64| {
+        let yaml = format!(
+            "dim: 2
+fluid: {{spacing: 0.0024}}
+time: {{dt: 0.0006, duration: 0.1}}
+tank: {{min: [0, 0], max: [0.15, 0.1]}}
+fluid_blocks: [{{min: [0, 0], max: [0.15, 0.052]}}]
+bodies:
+  - name: block
+    urdf: package://fluid_node/floating_block.urdf
+    pose: {{xyz: [0.075, 0, {z}]}}
+    kind: dynamic
+    density: 800.52
+"
+        );
+        match world_from("thin_film", &yaml, &[]) {
+            AnyWorld::D2(w) => w.warnings,
+            AnyWorld::D3(_) => unreachable!(),
+        }
+    };
+    // The block is 24 mm tall: its centre at 12 mm puts it on the floor.
+    for (z, film) in [
+        (0.012, false),
+        (0.0144, true),
+        (0.0168, true),
+        (0.0192, false),
+    ] {
+        let w = warnings(z);
+        let warned = w
+            .iter()
+            .any(|m| m.contains("z-min face") && m.contains("'block'"));
+        assert_eq!(warned, film, "centre at {z} m: {w:?}");
+    }
+    // At 85.6 mm the block is 1 r0 under the tank's top, in air (the water is 52 mm deep).
+    let w = warnings(0.0856);
+    assert!(w.is_empty(), "{w:?}");
+}
+
 /// Mean vertical fluid force, N/m, on the floating block moving upward at `speed` (kinematic)
 /// in 220 mm of water, over 0.33–0.6 s, its centre then at 86.6–92 mm when it starts at `z0`.
 fn block_force_while_moving(z0: f64, speed: f64) -> f64 {

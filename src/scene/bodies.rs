@@ -444,6 +444,70 @@ pub fn planar(p: &Isometry3<f64>) -> bool {
     p.translation.vector.y.abs() < 1e-9 && (y - Vector3::y()).norm() < 1e-9
 }
 
+/// A body that starts with a film of water under three particles thick between it and a tank
+/// face (its surface lies r0/2 beyond its outermost particles), with fluid in that film.
+/// Measured on the floating block (README, "Status of the validation"): over a 1 r0 film the
+/// released block never moved, the film carrying exactly its weight; over a 2 r0 film the
+/// settling water tripped the guard.
+pub fn thin_film<const D: usize>(
+    b: &Body,
+    domain: &Domain<D>,
+    r0: f64,
+    fluid: &[Vect<D>],
+) -> Option<String> {
+    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let points = b.particle_positions();
+    let bound = |a: usize| {
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[a]), h.max(p[a]))
+            })
+    };
+    let extent: Vec<(f64, f64)> = axes.iter().map(|&a| bound(a)).collect();
+    let mut worst: Option<(f64, usize, &str)> = None;
+    for (k, &a) in axes.iter().enumerate() {
+        if domain.periodic[k] {
+            continue;
+        }
+        let (lo, hi) = (domain.lo[k] as f64, domain.hi[k] as f64);
+        let (low, high) = extent[k];
+        for (gap, face) in [(low - lo - 0.5 * r0, "min"), (hi - high - 0.5 * r0, "max")] {
+            // A body resting on the face (no film) is fine, and so is one with no water there.
+            let wet = || {
+                fluid.iter().any(|x| {
+                    let p = crate::sim::bodies::from_sim::<D>(x);
+                    let beyond = if face == "min" {
+                        p[a] < low
+                    } else {
+                        p[a] > high
+                    };
+                    beyond
+                        && axes
+                            .iter()
+                            .enumerate()
+                            .all(|(m, &o)| o == a || (extent[m].0..=extent[m].1).contains(&p[o]))
+                })
+            };
+            if gap > 0.25 * r0 && gap < 2.75 * r0 && worst.is_none_or(|w| gap < w.0) && wet() {
+                worst = Some((gap, a, face));
+            }
+        }
+    }
+    worst.map(|(gap, a, face)| {
+        format!(
+            "link '{}' starts {:.2} mm ({:.1} particle spacings) from the tank's {}-{face} face: a \
+             water film under 3 spacings thick is not resolved, so the body may stick to the face \
+             or the settling water may trip the guard; start it on the face (no water under it) \
+             or 3 or more spacings off",
+            b.name,
+            gap * 1e3,
+            gap / r0,
+            ["x", "y", "z"][a]
+        )
+    })
+}
+
 /// Every particle of the body inside the tank (along axes with walls).
 fn check_inside<const D: usize>(b: &Body, domain: &Domain<D>, r0: f64) -> Result<(), String> {
     let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };

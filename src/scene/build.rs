@@ -1,7 +1,7 @@
 //! Scene → World: derived quantities (h, WCSPH speed of sound, guard speed), the fluid lattice
 //! and the tank walls. The dimension is chosen here, once; everything below is generic over it.
 
-use super::bodies::{build_bodies, clear_fluid};
+use super::bodies::{build_bodies, clear_fluid, thin_film};
 use super::config::{Scene, SceneError};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
@@ -173,7 +173,14 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
     };
     let built = build_bodies::<D>(scene, file, &domain)?;
     let removed = clear_fluid(&mut fluid, &built, r0 as f64);
-    let warnings = built.warnings;
+    let mut warnings = built.warnings;
+    warnings.extend(
+        built
+            .bodies
+            .list
+            .iter()
+            .filter_map(|b| thin_film(b, &domain, r0 as f64, &fluid)),
+    );
     // The band of wall particles is one support radius thick.
     let layers = (h / r0).ceil() as usize;
     let walls = Boundary::tank(&domain, r0, layers);
