@@ -82,7 +82,7 @@ bodies:
 /// pressure can act on its underside and it would stay pressed to the floor (the experiment's
 /// block has a water film under it). What slows it: see `slow_body_feels_its_buoyancy`.
 #[test]
-#[ignore = "fails: the block never lifts off: the one-particle film under it carries its weight (8–11 N against 9.2 N) but draws no water in, and the centre stays at 13.2 mm; started 3 r0 up it rises, too slowly (peak 42.5 mm at 0.70 s against 51 mm at 0.37 s); open in issue 3"]
+#[ignore = "fails: the block never lifts off: the one-particle film under it carries its weight (8.6–13.1 N/m against 9.24 N/m) but draws no water in, and the centre stays at 13.2 mm; started 3 r0 up it rises, too slowly (peak 42.5 mm at 0.70 s against 51 mm at 0.37 s); open in issue 3"]
 fn floating_block_qiu_2017() {
     let settle = 0.5;
     let yaml = format!(

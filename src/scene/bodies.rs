@@ -472,16 +472,15 @@ pub fn thin_film<const D: usize>(
         }
         let (lo, hi) = (domain.lo[k] as f64, domain.hi[k] as f64);
         let (low, high) = extent[k];
-        for (gap, face) in [(low - lo - 0.5 * r0, "min"), (hi - high - 0.5 * r0, "max")] {
+        for (gap, face, below) in [
+            (low - lo - 0.5 * r0, "min", true),
+            (hi - high - 0.5 * r0, "max", false),
+        ] {
             // A body resting on the face (no film) is fine, and so is one with no water there.
             let wet = || {
                 fluid.iter().any(|x| {
                     let p = crate::sim::bodies::from_sim::<D>(x);
-                    let beyond = if face == "min" {
-                        p[a] < low
-                    } else {
-                        p[a] > high
-                    };
+                    let beyond = if below { p[a] < low } else { p[a] > high };
                     beyond
                         && axes
                             .iter()

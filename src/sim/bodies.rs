@@ -369,8 +369,8 @@ impl Bodies {
         depth: f64,
         out: &mut Vec<RigidMover<D>>,
     ) {
-        // Movers are rebuilt every step; their offset buffers are kept, not reallocated.
-        let mut spare: Vec<Vec<Vector3<f64>>> = out.drain(..).map(|m| m.offset).collect();
+        // Movers are rebuilt every step in place, so their offset buffers are not reallocated.
+        let mut k = 0;
         let g = from_sim::<D>(gravity);
         for b in &self.list {
             if b.kind != BodyKind::Dynamic || t < b.hold_until {
@@ -394,18 +394,28 @@ impl Bodies {
                 w.x = 0.0;
                 w.z = 0.0;
             }
-            let mut offset = spare.pop().unwrap_or_default();
+            let mut offset = out
+                .get_mut(k)
+                .map(|m| std::mem::take(&mut m.offset))
+                .unwrap_or_default();
             offset.clear();
             offset.extend(b.local.iter().map(|p| (b.pose * point(p)).coords - c));
-            out.push(RigidMover {
+            let mover = RigidMover {
                 range: b.range.clone(),
                 offset,
                 inv_mass: depth / b.mass,
                 inv_inertia,
                 base_velocity: v,
                 base_angular_velocity: w,
-            });
+            };
+            if k < out.len() {
+                out[k] = mover;
+            } else {
+                out.push(mover);
+            }
+            k += 1;
         }
+        out.truncate(k);
     }
 
     /// Sums the fluid's force on each body's particles into its wrench, in fixed chunks so the
