@@ -303,8 +303,19 @@ impl<const D: usize> Grid<D> {
             // A little slack: the gap is computed in f32 and a candidate at r = h − ulp must stay.
             if ok && gap2 < self.h2 * 1.0001 {
                 if !m.periodic[0] {
-                    let lo = c[0].saturating_sub(REACH_X);
-                    let hi = (c[0] + REACH_X).min(nx - 1);
+                    // Only the part of the row within h of x: a neighbour in this row is at
+                    // most sqrt(h² − gap²) away along x, so the row is cut to the cells that
+                    // span, within the fixed ±REACH_X (measured: a fifth fewer candidates).
+                    let ext = (self.h2 * 1.0001 - gap2).max(0.0).sqrt();
+                    // Truncation, not floor() (a libm call on baseline x86-64): the two differ
+                    // only below the grid, where the clamp to cell 0 makes them agree; NaN
+                    // casts to 0. Both ends bracket the query's own cell, so lo ≤ c[0] ≤ hi.
+                    let cell_x = |v: Real| {
+                        let i = ((v - m.origin[0]) * m.inv_cell[0]) as i64;
+                        i.clamp(0, nx as i64 - 1) as usize
+                    };
+                    let lo = cell_x(x[0] - ext).max(c[0].saturating_sub(REACH_X));
+                    let hi = cell_x(x[0] + ext).min((c[0] + REACH_X).min(nx - 1));
                     let s = self.cell_start[base + lo] as usize;
                     let e = self.cell_start[base + hi + 1] as usize;
                     if e > s {

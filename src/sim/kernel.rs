@@ -54,6 +54,53 @@ impl<const D: usize> CubicSpline<D> {
         }
     }
 
+    /// W(r) without branches, from r²: both pieces are computed and one selected, so that a
+    /// loop over a batch of distances vectorises (`sum_w`). Equal to `w` up to rounding.
+    #[inline(always)]
+    pub fn w_of_r2(&self, r2: Real) -> Real {
+        let q = r2.sqrt() * self.inv_h;
+        let q2 = q * q;
+        let inner = 6.0 * q2 * q - 6.0 * q2 + 1.0;
+        // A select, not `max`: f32::max's NaN rule kept the loop scalar.
+        let f = 1.0 - q;
+        let f = if f > 0.0 { f } else { 0.0 };
+        let outer = 2.0 * f * f * f;
+        self.k * if q <= 0.5 { inner } else { outer }
+    }
+
+    /// Σ_j c_j W(r_j) over squared distances, in fixed-size batches summed lane by lane and
+    /// then in lane order (deterministic; a scalar loop over the pairs, which cannot vectorise
+    /// its branches, spent about 15% of a 3D dam-break step in `w`). `c` = None sums W alone.
+    #[inline(always)]
+    pub fn sum_w(&self, r2: &[Real], c: Option<&[Real]>) -> Real {
+        const L: usize = 8;
+        let mut lanes = [0.0 as Real; L];
+        let mut chunks = r2.chunks_exact(L);
+        match c {
+            None => {
+                for ch in &mut chunks {
+                    for (s, &v) in lanes.iter_mut().zip(ch) {
+                        *s += self.w_of_r2(v);
+                    }
+                }
+            }
+            Some(c) => {
+                let mut cc = c.chunks_exact(L);
+                for (ch, cw) in (&mut chunks).zip(&mut cc) {
+                    for ((s, &v), &w) in lanes.iter_mut().zip(ch).zip(cw) {
+                        *s += w * self.w_of_r2(v);
+                    }
+                }
+            }
+        }
+        let rest = chunks.remainder();
+        let off = r2.len() - rest.len();
+        for (k, &v) in rest.iter().enumerate() {
+            lanes[k] += c.map_or(1.0, |c| c[off + k]) * self.w_of_r2(v);
+        }
+        lanes.iter().sum()
+    }
+
     /// W(0): the self contribution to a density sum.
     #[inline(always)]
     pub fn w_zero(&self) -> Real {
@@ -72,6 +119,23 @@ impl<const D: usize> CubicSpline<D> {
             -self.l * f * f * self.inv_h / r
         } else {
             0.0
+        }
+    }
+
+    /// `dw_over_r` without branches, from r² (see `w_of_r2`). At r = 0 the unselected outer
+    /// piece is infinite; the select drops it.
+    #[inline(always)]
+    pub fn dw_over_r_of_r2(&self, r2: Real) -> Real {
+        let r = r2.sqrt();
+        let q = r * self.inv_h;
+        let inner = self.l * (3.0 * q - 2.0) * self.inv_h * self.inv_h;
+        let f = 1.0 - q;
+        let f = if f > 0.0 { f } else { 0.0 };
+        let outer = -self.l * f * f * self.inv_h / r;
+        if q <= 0.5 {
+            inner
+        } else {
+            outer
         }
     }
 

@@ -5,6 +5,7 @@
 
 use super::domain::Domain;
 use super::grid::Grid;
+use super::kernel::CubicSpline;
 use super::{Real, Vect};
 use rayon::prelude::*;
 
@@ -49,18 +50,19 @@ impl NeighbourLists {
                     }
                     grid.for_each_adjacent_cell(xi, |c| {
                         let n = c.idx.len();
-                        buf.reserve(n);
                         let mut d2 = [0.0 as Real; 64];
                         let mut q0 = 0;
-                        // In blocks of 64: distances first (a loop the compiler vectorises),
-                        // then a branch-free compaction of the ones within h.
+                        // In blocks of 64: distances first (loops the compiler vectorises),
+                        // then a mask of the ones within h, and only its set bits are
+                        // copied (about one candidate in five is a neighbour: a compaction
+                        // that stored every candidate spent a third of the build on it).
                         while q0 < n {
                             let q1 = (q0 + 64).min(n);
                             let m = q1 - q0;
-                            d2[..m].iter_mut().for_each(|v| *v = 0.0);
                             for k in 0..D {
                                 let xk = xi[k];
                                 let ax = &c.axis[k][q0..q1];
+                                let first = k == 0;
                                 if periodic[k] {
                                     // Both ends are wrapped into the period, so one image
                                     // shift at most; selects, not round() (a libm call on
@@ -75,7 +77,12 @@ impl NeighbourLists {
                                         } else {
                                             d
                                         };
-                                        *v += d * d;
+                                        *v = if first { d * d } else { *v + d * d };
+                                    }
+                                } else if first {
+                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                                        let d = xk - a;
+                                        *v = d * d;
                                     }
                                 } else {
                                     for (v, &a) in d2[..m].iter_mut().zip(ax) {
@@ -84,16 +91,15 @@ impl NeighbourLists {
                                     }
                                 }
                             }
-                            let len = buf.len();
-                            let ptr = buf.as_mut_ptr();
-                            let mut kept = 0usize;
+                            let mut mask = 0u64;
                             for (q, &v) in d2[..m].iter().enumerate() {
-                                // SAFETY: a cell writes at most n slots and n were reserved.
-                                unsafe { ptr.add(len + kept).write(c.idx[q0 + q]) };
-                                kept += usize::from(v < h2);
+                                mask |= u64::from(v < h2) << q;
                             }
-                            // SAFETY: the first `kept` slots past `len` were written above.
-                            unsafe { buf.set_len(len + kept) };
+                            let idx = &c.idx[q0..q1];
+                            while mask != 0 {
+                                buf.push(idx[mask.trailing_zeros() as usize]);
+                                mask &= mask - 1;
+                            }
                             q0 = q1;
                         }
                     });
@@ -155,6 +161,61 @@ impl NeighbourLists {
                 for (k, &(s, e)) in ranges.iter().enumerate() {
                     let i = c * CHUNK + k;
                     vals.extend(idx[s as usize..e as usize].iter().map(|&j| f(i, j)));
+                }
+            });
+    }
+
+    /// Kernel gradients ∇W(x_i − y_j) for every pair, laid out like the lists, and per query
+    /// the kernel sum Σ_j c_j W(x_i − y_j) (c_j = `weights[j]`, or 1) into `sums`: the density
+    /// sum comes with the distances the gradients need instead of a pass of its own. Distances
+    /// in batches, the kernel over a batch in loops that vectorise (the per-pair scalar form,
+    /// with its branches, did not).
+    #[allow(clippy::too_many_arguments)]
+    pub fn kernel_gradients<const D: usize>(
+        &self,
+        out: &mut PairValues<Vect<D>>,
+        sums: &mut [Real],
+        x: &[Vect<D>],
+        y: &[Vect<D>],
+        weights: Option<&[Real]>,
+        domain: &Domain<D>,
+        kernel: &CubicSpline<D>,
+    ) {
+        const B: usize = 64;
+        out.chunks.resize_with(self.chunks.len(), Vec::new);
+        out.chunks
+            .par_iter_mut()
+            .zip(sums.par_chunks_mut(CHUNK))
+            .zip(self.chunks.par_iter())
+            .zip(self.ranges.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(c, (((vals, sums), idx), ranges))| {
+                vals.clear();
+                let mut d = [Vect::<D>::zeros(); B];
+                let mut r2 = [0.0 as Real; B];
+                let mut f = [0.0 as Real; B];
+                let mut cw = [1.0 as Real; B];
+                for (k, (&(s, e), sum)) in ranges.iter().zip(sums.iter_mut()).enumerate() {
+                    let xi = &x[c * CHUNK + k];
+                    let mut total = 0.0;
+                    for js in idx[s as usize..e as usize].chunks(B) {
+                        let m = js.len();
+                        for ((dv, r), &j) in d.iter_mut().zip(r2.iter_mut()).zip(js) {
+                            *dv = domain.delta(xi, &y[j as usize]);
+                            *r = dv.norm_squared();
+                        }
+                        if let Some(wt) = weights {
+                            for (c, &j) in cw.iter_mut().zip(js) {
+                                *c = wt[j as usize];
+                            }
+                        }
+                        for (fv, &r) in f[..m].iter_mut().zip(&r2[..m]) {
+                            *fv = kernel.dw_over_r_of_r2(r);
+                        }
+                        total += kernel.sum_w(&r2[..m], weights.map(|_| &cw[..m]));
+                        vals.extend(d[..m].iter().zip(&f[..m]).map(|(dv, &fv)| dv * fv));
+                    }
+                    *sum = total;
                 }
             });
     }

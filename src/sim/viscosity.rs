@@ -51,6 +51,7 @@ pub fn non_pressure_accelerations<const D: usize>(
         out.par_iter_mut().for_each(|a| *a = gravity);
         return;
     }
+    const B: usize = 64;
     out.par_iter_mut()
         .enumerate()
         .with_min_len(256)
@@ -58,21 +59,34 @@ pub fn non_pressure_accelerations<const D: usize>(
             let (xi, vi, rho_i) = (&x[i], &v[i], density[i]);
             let mut visc = Vect::<D>::zeros();
             let mut xsph = Vect::<D>::zeros();
-            for &j in nb.ff.of(i) {
-                let j = j as usize;
-                if j == i {
-                    continue;
-                }
-                let d = nb.domain.delta(xi, &x[j]);
-                let r2 = d.norm_squared();
-                let r = r2.sqrt();
-                let vj_vol = mass / density[j];
-                let vij = vi - v[j];
-                if with_visc {
-                    visc += k.grad(&d, r) * (vj_vol * vij.dot(&d) / (r2 + t.h2_eps));
+            let mut d = [Vect::<D>::zeros(); B];
+            let mut r2 = [0.0 as Real; B];
+            let mut w = [0.0 as Real; B];
+            // In batches: distances and kernel values first (a loop that vectorises), then
+            // the velocity terms. The gradients are the step's (`ff_grad`, same positions).
+            // The self pair adds exact zeros (u_ii = 0, x_ii = 0).
+            let (js_all, grads) = (nb.ff.of(i), nb.ff.values_of(nb.ff_grad, i));
+            for (js, gs) in js_all.chunks(B).zip(grads.chunks(B)) {
+                let m = js.len();
+                for ((dv, r), &j) in d.iter_mut().zip(r2.iter_mut()).zip(js) {
+                    *dv = nb.domain.delta(xi, &x[j as usize]);
+                    *r = dv.norm_squared();
                 }
                 if with_xsph {
-                    xsph -= vij * (vj_vol * k.w(r));
+                    for (wv, &r) in w.iter_mut().zip(&r2[..m]) {
+                        *wv = k.w_of_r2(r);
+                    }
+                }
+                for q in 0..m {
+                    let j = js[q] as usize;
+                    let vj_vol = mass / density[j];
+                    let vij = vi - v[j];
+                    if with_visc {
+                        visc += gs[q] * (vj_vol * vij.dot(&d[q]) / (r2[q] + t.h2_eps));
+                    }
+                    if with_xsph {
+                        xsph -= vij * (vj_vol * w[q]);
+                    }
                 }
             }
             for &b in nb.fb.of(i) {

@@ -5,7 +5,7 @@ use super::bodies::Bodies;
 use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
 use super::drive::FlowDrive;
-use super::fluid::{compute_density, Fluid, Neighbourhood};
+use super::fluid::{Fluid, Neighbourhood};
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
 use super::neighbours::{NeighbourLists, PairValues};
@@ -122,6 +122,8 @@ pub struct World<const D: usize> {
     /// fluid positions meet the walls (shape-matched particles: `movable`); empty while no body
     /// moves.
     walls_x_pred: Vec<Vect<D>>,
+    /// Σ_b Ψ_b W_ib per fluid particle, scratch of the step's density.
+    wall_density: Vec<Real>,
     /// Shape-matched particles, which PCISPH moves with its pressure (see
     /// `Bodies::deformable_predictions`).
     movable: Vec<Movable<D>>,
@@ -212,6 +214,7 @@ impl<const D: usize> World<D> {
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
             walls_x_pred: Vec::new(),
+            wall_density: Vec::new(),
             movable: Vec::new(),
             rigid_movers: Vec::new(),
             ff_grad: PairValues::default(),
@@ -414,14 +417,27 @@ impl<const D: usize> World<D> {
         // Kernel gradients at the step's positions, reused by every pressure iteration.
         {
             let (k, dom, x, wx) = (&self.kernel, &self.domain, &self.fluid.x, &self.walls.x);
-            self.ff.map_pairs(&mut self.ff_grad, |i, j| {
-                let d = dom.delta(&x[i], &x[j as usize]);
-                k.grad(&d, d.norm())
-            });
-            self.fb.map_pairs(&mut self.fb_grad, |i, b| {
-                let d = dom.delta(&x[i], &wx[b as usize]);
-                k.grad(&d, d.norm())
-            });
+            // The step's density comes with them: ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
+            let n = x.len();
+            self.fluid.density.resize(n, 0.0);
+            self.wall_density.resize(n, 0.0);
+            let rho = &mut self.fluid.density;
+            let psi = &self.walls.psi[..];
+            self.ff
+                .kernel_gradients(&mut self.ff_grad, rho, x, x, None, dom, k);
+            self.fb.kernel_gradients(
+                &mut self.fb_grad,
+                &mut self.wall_density,
+                x,
+                wx,
+                Some(psi),
+                dom,
+                k,
+            );
+            let mass = self.fluid.mass;
+            rho.par_iter_mut()
+                .zip(self.wall_density.par_iter())
+                .for_each(|(r, &sb)| *r = mass * *r + sb);
         }
         self.wall_pressure.resize(self.walls.len(), 0.0);
         st.neighbours_ms = ms(t0);
@@ -439,13 +455,6 @@ impl<const D: usize> World<D> {
             walls: &self.walls,
         };
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
-        compute_density(
-            &nb,
-            &self.fluid.x,
-            &self.walls.x,
-            mass,
-            &mut self.fluid.density,
-        );
         let n = self.fluid.len();
         st.density_error_avg =
             (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
