@@ -429,8 +429,7 @@ fn pse_diffuses_lamb_oseen_vortex_2d() {
     let kernel = CubicSpline::<2>::new(h);
     let mut grads = PairValues::default();
     ff.map_pairs(&mut grads, |i, j| {
-        let d = x[i] - x[j as usize];
-        kernel.grad(&d, d.norm())
+        kernel.dw_over_r((x[i] - x[j as usize]).norm())
     });
     // Frozen lattice: V = r0², i.e. m/ρ with ρ = ρ0 and m = ρ0 r0².
     let rho0: Real = 1000.0;

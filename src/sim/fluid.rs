@@ -78,9 +78,10 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub fb: &'a NeighbourLists,
     /// Boundary → fluid lists (the transpose of `fb`).
     pub bf: &'a NeighbourLists,
-    /// ∇W_ij and ∇W_ib at the step's positions, laid out like `ff` and `fb`.
-    pub ff_grad: &'a PairValues<Vect<D>>,
-    pub fb_grad: &'a PairValues<Vect<D>>,
+    /// The kernel gradients' factors W'(r)/r at the step's positions, laid out like `ff` and
+    /// `fb`: ∇W_ij = (x_i − x_j)·F_ij (see `NeighbourLists::kernel_factors`).
+    pub ff_grad: &'a PairValues<Real>,
+    pub fb_grad: &'a PairValues<Real>,
     pub walls: &'a Boundary<D>,
 }
 

@@ -165,15 +165,18 @@ impl NeighbourLists {
             });
     }
 
-    /// Kernel gradients ∇W(x_i − y_j) for every pair, laid out like the lists, and per query
-    /// the kernel sum Σ_j c_j W(x_i − y_j) (c_j = `weights[j]`, or 1) into `sums`: the density
-    /// sum comes with the distances the gradients need instead of a pass of its own. Distances
-    /// in batches, the kernel over a batch in loops that vectorise (the per-pair scalar form,
-    /// with its branches, did not).
+    /// Per pair the kernel gradient's factor F_ij = W'(r)/r, laid out like the lists, so that
+    /// ∇W_ij = (x_i − y_j)·F_ij; and per query the kernel sum Σ_j c_j W(x_i − y_j) (c_j =
+    /// `weights[j]`, or 1) into `sums`, so the density comes with the distances the factors
+    /// need instead of a pass of its own. One scalar per pair, not the gradient vector: the
+    /// pressure force streams its pair values once per PCISPH iteration, and rebuilding the
+    /// difference from positions (which neighbours share in cache) halves what it reads
+    /// (measured, 98k dam break: the pressure force pass was bound by that stream).
+    /// Distances in batches, the kernel over a batch in loops that vectorise.
     #[allow(clippy::too_many_arguments)]
-    pub fn kernel_gradients<const D: usize>(
+    pub fn kernel_factors<const D: usize>(
         &self,
-        out: &mut PairValues<Vect<D>>,
+        out: &mut PairValues<Real>,
         sums: &mut [Real],
         x: &[Vect<D>],
         y: &[Vect<D>],
@@ -191,7 +194,6 @@ impl NeighbourLists {
             .enumerate()
             .for_each(|(c, (((vals, sums), idx), ranges))| {
                 vals.clear();
-                let mut d = [Vect::<D>::zeros(); B];
                 let mut r2 = [0.0 as Real; B];
                 let mut f = [0.0 as Real; B];
                 let mut cw = [1.0 as Real; B];
@@ -200,9 +202,8 @@ impl NeighbourLists {
                     let mut total = 0.0;
                     for js in idx[s as usize..e as usize].chunks(B) {
                         let m = js.len();
-                        for ((dv, r), &j) in d.iter_mut().zip(r2.iter_mut()).zip(js) {
-                            *dv = domain.delta(xi, &y[j as usize]);
-                            *r = dv.norm_squared();
+                        for (r, &j) in r2.iter_mut().zip(js) {
+                            *r = domain.delta(xi, &y[j as usize]).norm_squared();
                         }
                         if let Some(wt) = weights {
                             for (c, &j) in cw.iter_mut().zip(js) {
@@ -213,7 +214,7 @@ impl NeighbourLists {
                             *fv = kernel.dw_over_r_of_r2(r);
                         }
                         total += kernel.sum_w(&r2[..m], weights.map(|_| &cw[..m]));
-                        vals.extend(d[..m].iter().zip(&f[..m]).map(|(dv, &fv)| dv * fv));
+                        vals.extend_from_slice(&f[..m]);
                     }
                     *sum = total;
                 }

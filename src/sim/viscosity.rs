@@ -82,7 +82,7 @@ pub fn non_pressure_accelerations<const D: usize>(
                     let vj_vol = mass / density[j];
                     let vij = vi - v[j];
                     if with_visc {
-                        visc += gs[q] * (vj_vol * vij.dot(&d[q]) / (r2[q] + t.h2_eps));
+                        visc += d[q] * (gs[q] * vj_vol * vij.dot(&d[q]) / (r2[q] + t.h2_eps));
                     }
                     if with_xsph {
                         xsph -= vij * (vj_vol * w[q]);

@@ -131,8 +131,8 @@ pub struct World<const D: usize> {
     /// `pressure::rigid_coupling`).
     rigid_movers: Vec<RigidMover<D>>,
     /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
-    ff_grad: PairValues<Vect<D>>,
-    fb_grad: PairValues<Vect<D>>,
+    ff_grad: PairValues<Real>,
+    fb_grad: PairValues<Real>,
     pcisph: Pcisph<D>,
     time: f64,
     steps: u64,
@@ -424,8 +424,8 @@ impl<const D: usize> World<D> {
             let rho = &mut self.fluid.density;
             let psi = &self.walls.psi[..];
             self.ff
-                .kernel_gradients(&mut self.ff_grad, rho, x, x, None, dom, k);
-            self.fb.kernel_gradients(
+                .kernel_factors(&mut self.ff_grad, rho, x, x, None, dom, k);
+            self.fb.kernel_factors(
                 &mut self.fb_grad,
                 &mut self.wall_density,
                 x,

@@ -43,6 +43,7 @@ impl Method {
 /// particle to its own pressure twice over, and a settled tank shook itself apart at Δt = 2 ms.
 pub fn pressure_accelerations<const D: usize>(
     nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
     p: &[Real],
     p_wall: &[Real],
     mass: Real,
@@ -57,14 +58,17 @@ pub fn pressure_accelerations<const D: usize>(
         .for_each(|(i, ai)| {
             let pi = p[i];
             let mut a = Vect::<D>::zeros();
-            // Gradients at the step's positions, cached once per step (∇W_ii = 0).
-            for (&j, g) in nb.ff.of(i).iter().zip(nb.ff.values_of(nb.ff_grad, i)) {
-                a += g * (pi + p[j as usize]);
+            // Gradients at the step's positions x: their factors cached once per step, the
+            // differences rebuilt here (∇W_ii = 0).
+            let xi = &x[i];
+            for (&j, &f) in nb.ff.of(i).iter().zip(nb.ff.values_of(nb.ff_grad, i)) {
+                let j = j as usize;
+                a += nb.domain.delta(xi, &x[j]) * (f * (pi + p[j]));
             }
             let mut ab = Vect::<D>::zeros();
-            for (&b, g) in nb.fb.of(i).iter().zip(nb.fb.values_of(nb.fb_grad, i)) {
+            for (&b, &f) in nb.fb.of(i).iter().zip(nb.fb.values_of(nb.fb_grad, i)) {
                 let b = b as usize;
-                ab += g * (walls.psi[b] * (pi + p_wall[b]));
+                ab += nb.domain.delta(xi, &walls.x[b]) * (f * walls.psi[b] * (pi + p_wall[b]));
             }
             *ai = -(a * mass + ab) * inv_rho02;
         });

@@ -184,6 +184,7 @@ impl<const D: usize> Pcisph<D> {
             wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
             pressure_accelerations(
                 nb,
+                &fluid.x,
                 &fluid.pressure,
                 p_wall,
                 mass,

@@ -29,6 +29,7 @@ pub fn solve<const D: usize>(
     wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
     pressure_accelerations(
         nb,
+        &fluid.x,
         &fluid.pressure,
         p_wall,
         fluid.mass,

@@ -24,8 +24,8 @@ pub struct Evolution<'a, const D: usize> {
     pub kernel: &'a CubicSpline<D>,
     pub domain: &'a Domain<D>,
     pub ff: &'a NeighbourLists,
-    /// ∇W_ij laid out like `ff`.
-    pub ff_grad: &'a PairValues<Vect<D>>,
+    /// ∇W_ij's factors W'(r)/r laid out like `ff` (∇W_ij = (x_i − x_j)·F_ij).
+    pub ff_grad: &'a PairValues<Real>,
     pub x: &'a [Vect<D>],
     /// U, the PCISPH velocity, m/s.
     pub v: &'a [Vect<D>],
@@ -73,9 +73,11 @@ impl<const D: usize> Evolution<'_, D> {
                 }
                 if stretch && wi != W::zero() {
                     let ui = self.v[i] + self.uv[i];
+                    let (xi, dom) = (&self.x[i], self.domain);
                     let grads = self.ff.values_of(self.ff_grad, i);
-                    for (&j, g) in nbrs.iter().zip(grads) {
+                    for (&j, &f) in nbrs.iter().zip(grads) {
                         let j = j as usize;
+                        let g = &(dom.delta(xi, &self.x[j]) * f);
                         let du = (self.v[j] + self.uv[j] - ui) * (m / self.density[j]);
                         // (ω·∇)u: Σ_j V_j (u_j − u_i)(ω_i·∇W_ij)
                         d += wi.stretch_term(&du, g);

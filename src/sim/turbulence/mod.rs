@@ -241,7 +241,7 @@ pub struct StepContext<'a, const D: usize> {
     /// Solid (tank and body) neighbours of each body particle, indexed from the first body
     /// particle.
     pub bb: &'a NeighbourLists,
-    pub ff_grad: &'a PairValues<Vect<D>>,
+    pub ff_grad: &'a PairValues<Real>,
     pub walls: &'a Boundary<D>,
     /// ρ0, kg/m^D: a solid particle's volume is Ψ/ρ0.
     pub rest_density: Real,
