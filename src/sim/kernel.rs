@@ -343,4 +343,43 @@ mod tests {
     fn gaussian_matches_formula_and_integrates_to_one_3d() {
         check_gaussian::<3>();
     }
+
+    /// The batched, branch-free forms agree with the per-pair ones: across r = 0, both pieces,
+    /// the joint at h/2 and past h; and `sum_w` over batches of every length sums what a
+    /// plain loop sums.
+    #[test]
+    fn branch_free_forms_match_the_branched_ones() {
+        fn check<const D: usize>() {
+            let h: Real = 0.04;
+            let k = CubicSpline::<D>::new(h);
+            let (w0, g0) = (k.w(0.0), k.dw_over_r(0.0).abs());
+            for i in 0..=1300 {
+                let r = h * i as Real / 1000.0;
+                let (a, b) = (k.w_of_r2(r * r), k.w(r));
+                assert!((a - b).abs() <= 1e-6 * w0, "W at r = {r}: {a} vs {b}");
+                let (a, b) = (k.dw_over_r_of_r2(r * r), k.dw_over_r(r));
+                assert!((a - b).abs() <= 1e-5 * g0, "W'/r at r = {r}: {a} vs {b}");
+                assert!(a.is_finite());
+            }
+            let r2: Vec<Real> = (0..37).map(|i| (h * i as Real / 30.0).powi(2)).collect();
+            let c: Vec<Real> = (0..37).map(|i| 0.5 + i as Real * 0.1).collect();
+            for n in 0..=r2.len() {
+                let plain: f64 = r2[..n].iter().map(|&v| k.w(v.sqrt()) as f64).sum();
+                let weighted: f64 = r2[..n]
+                    .iter()
+                    .zip(&c)
+                    .map(|(&v, &c)| (c * k.w(v.sqrt())) as f64)
+                    .sum();
+                let tol = 1e-5 * w0 as f64 * (n as f64 + 1.0);
+                assert!(
+                    (k.sum_w(&r2[..n], None) as f64 - plain).abs() <= tol,
+                    "n = {n}"
+                );
+                let got = k.sum_w(&r2[..n], Some(&c[..n])) as f64;
+                assert!((got - weighted).abs() <= 4.0 * tol, "n = {n}");
+            }
+        }
+        check::<2>();
+        check::<3>();
+    }
 }
