@@ -506,6 +506,12 @@ fn bag_unwritable_or_existing_path_is_a_clear_error() {
 /// A full disk mid-run (a 1 MB tmpfs in a private mount namespace): a warning, the simulation
 /// runs to its end and exits 0, and after space is freed `bag recover` gives back every message
 /// the node had logged as written.
+///
+/// The bag is flushed once per wall second, so whether the disk fills mid-run or only at the
+/// final flush depends on the machine's speed. 1.2 s of this scene is a 2.7 MB bag: the first
+/// flush fits in 1 MB and the disk fills before the last one on any machine that needs more than
+/// 2.7 s of wall time for it (this 2-core VM needs about 6 s). With 0.6 s (1.3 MB) a fast CI run
+/// flushed 0.98 MB and filled the disk only when finishing, so no "goes on" warning.
 #[test]
 fn bag_full_disk_is_a_warning_and_loses_nothing_flushed() {
     if !enter(
@@ -533,7 +539,7 @@ cp -r "$d/mnt/bag" "$d/bag"
 "#;
     let args = ros_args(&[
         "cloud_rate:=30.0".into(),
-        "duration:=0.6".into(),
+        "duration:=1.2".into(),
         "real_time_factor:=0.0".into(),
     ]);
     let out = Command::new("unshare")
@@ -552,7 +558,7 @@ cp -r "$d/mnt/bag" "$d/bag"
         "a warning names the cause:\n{stderr}"
     );
     assert!(
-        stdout.contains("simulated 0.600 s"),
+        stdout.contains("simulated 1.200 s"),
         "ran to its end:\n{stdout}"
     );
     assert!(report.contains("recover_exit=0"), "{}", read("recover"));
