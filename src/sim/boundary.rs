@@ -5,7 +5,7 @@ use super::domain::Domain;
 use super::fluid::{Fluid, Neighbourhood};
 use super::grid::Grid;
 use super::kernel::CubicSpline;
-use super::neighbours::NeighbourLists;
+use super::neighbours::{NeighbourLists, PairValues};
 use super::reduce;
 use super::{Real, Vect};
 use rayon::prelude::*;
@@ -260,39 +260,70 @@ pub struct CouplingTerms {
     pub h2_eps: Real,
 }
 
-/// Wall pressure extrapolated from the fluid (Adami, Hu & Adams 2012, eq. 27, for walls at rest):
-/// p_b = (Σ_f p_f W_bf + ρ0 g·Σ_f (x_b − x_f) W_bf) / Σ_f W_bf, clamped at 0 like the fluid's;
-/// 0 where no fluid is near.
-pub fn wall_pressure<const D: usize>(
-    nb: &Neighbourhood<D>,
-    x: &[Vect<D>],
-    p: &[Real],
-    gravity: &Vect<D>,
-    rho0: Real,
-    out: &mut [Real],
-) {
-    let k = nb.kernel;
-    let walls = nb.walls;
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(b, pb)| {
-            let fl = nb.bf.of(b);
-            if fl.is_empty() {
-                *pb = 0.0;
-                return;
-            }
-            let xb = &walls.x[b];
-            let (mut sw, mut sp) = (0.0, 0.0);
+/// What the wall pressure extrapolation (Adami, Hu & Adams 2012, eq. 27, for walls at rest)
+/// needs that a pressure solve does not change, since it is taken at the step's positions:
+/// p_b = (Σ_f p_f W_bf + ρ0 g·Σ_f (x_b − x_f) W_bf) / Σ_f W_bf = Σ_f ŵ_bf p_f + ĝ_b, clamped at
+/// 0 like the fluid's, and 0 where no fluid is near. Made once a step, so that each PCISPH
+/// iteration is one gather per pair instead of a kernel evaluation.
+#[derive(Clone, Debug, Default)]
+pub struct WallPressureTerms {
+    /// ŵ_bf = W_bf / Σ_f W_bf, laid out like the boundary → fluid lists.
+    weights: PairValues<Real>,
+    /// ĝ_b = ρ0 g·Σ_f (x_b − x_f) W_bf / Σ_f W_bf.
+    gravity_term: Vec<Real>,
+}
+
+impl WallPressureTerms {
+    /// The terms for boundary particles at `walls_x` and fluid at `x` (the step's positions).
+    #[allow(clippy::too_many_arguments)]
+    pub fn update<const D: usize>(
+        &mut self,
+        bf: &NeighbourLists,
+        walls_x: &[Vect<D>],
+        x: &[Vect<D>],
+        domain: &Domain<D>,
+        kernel: &CubicSpline<D>,
+        gravity: &Vect<D>,
+        rho0: Real,
+    ) {
+        self.gravity_term.resize(bf.len(), 0.0);
+        bf.map_lists(&mut self.weights, &mut self.gravity_term, |b, fl, w| {
+            let xb = &walls_x[b];
+            let start = w.len();
+            let (mut sw, mut sg) = (0.0, 0.0);
             for &f in fl {
-                let f = f as usize;
-                let d = nb.domain.delta(xb, &x[f]);
-                let w = k.w(d.norm());
-                sw += w;
-                sp += w * (p[f] + rho0 * gravity.dot(&d));
+                let d = domain.delta(xb, &x[f as usize]);
+                let wf = kernel.w(d.norm());
+                sw += wf;
+                sg += wf * rho0 * gravity.dot(&d);
+                w.push(wf);
             }
-            *pb = if sw > 0.0 { (sp / sw).max(0.0) } else { 0.0 };
+            // Pairs at r → h can all weigh 0 in f32: such a particle sees no fluid.
+            let inv = if sw > 0.0 { 1.0 / sw } else { 0.0 };
+            w[start..].iter_mut().for_each(|v| *v *= inv);
+            sg * inv
         });
+    }
+
+    /// Wall pressure from the fluid pressure `p` into `out`, over the lists the terms were
+    /// made for.
+    pub fn extrapolate(&self, bf: &NeighbourLists, p: &[Real], out: &mut [Real]) {
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(b, pb)| {
+                let mut s = self.gravity_term[b];
+                for (&f, &w) in bf.of(b).iter().zip(bf.values_of(&self.weights, b)) {
+                    s += w * p[f as usize];
+                }
+                *pb = s.max(0.0);
+            });
+    }
+}
+
+/// Wall pressure from the fluid pressure `p` (see `WallPressureTerms`).
+pub fn wall_pressure<const D: usize>(nb: &Neighbourhood<D>, p: &[Real], out: &mut [Real]) {
+    nb.wall_p.extrapolate(nb.bf, p, out);
 }
 
 /// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and
@@ -346,5 +377,62 @@ mod tests {
         let g3 = band_weight(&CubicSpline::<3>::new(2.0 * r0), r0, 2);
         assert!(g2 > 0.7 && g2 < 1.0, "2D γ = {g2}");
         assert!(g3 > 0.7 && g3 < 1.0, "3D γ = {g3}");
+    }
+
+    #[test]
+    fn wall_pressure_terms_match_the_extrapolation_formula() {
+        // A floor layer under a fluid lattice, with made-up pressures: the precomputed weights
+        // give Adami's (Σ p W + ρ0 g·Σ (x_b − x_f) W) / Σ W, clamped at 0, and 0 away from fluid.
+        let (r0, h, rho0) = (0.01, 0.02, 1000.0);
+        let k = CubicSpline::<2>::new(h);
+        let dom = Domain::new(
+            Vect::<2>::new(-0.1, -0.1),
+            Vect::<2>::new(0.3, 0.3),
+            [false; 2],
+        );
+        let walls: Vec<Vect<2>> = (0..30)
+            .map(|i| Vect::<2>::new(i as Real * r0, -0.5 * r0))
+            .collect();
+        let fluid: Vec<Vect<2>> = (0..10)
+            .flat_map(|i| {
+                (0..4).map(move |j| Vect::<2>::new(0.05 + i as Real * r0, (j as Real + 0.5) * r0))
+            })
+            .collect();
+        let p: Vec<Real> = (0..fluid.len())
+            .map(|i| 50.0 + 7.0 * (i % 5) as Real)
+            .collect();
+        let g = Vect::<2>::new(0.0, -9.81);
+        let mut grid = Grid::new(&dom, h, 0.0).unwrap();
+        grid.rebuild(&walls);
+        let (mut fb, mut bf) = (NeighbourLists::default(), NeighbourLists::default());
+        fb.build(&fluid, &grid, &dom, h);
+        fb.transpose_into(walls.len(), &mut bf);
+        let mut t = WallPressureTerms::default();
+        t.update(&bf, &walls, &fluid, &dom, &k, &g, rho0);
+        let mut out = vec![Real::NAN; walls.len()];
+        t.extrapolate(&bf, &p, &mut out);
+        let mut seen = 0;
+        for (b, xb) in walls.iter().enumerate() {
+            let (mut sw, mut sp) = (0.0, 0.0);
+            for (f, xf) in fluid.iter().enumerate() {
+                let d = xb - xf;
+                if d.norm() < h {
+                    let w = k.w(d.norm());
+                    sw += w;
+                    sp += w * (p[f] + rho0 * g.dot(&d));
+                }
+            }
+            let want = if sw > 0.0 { (sp / sw).max(0.0) } else { 0.0 };
+            assert!(
+                (out[b] - want).abs() <= 1e-4 * want.max(1.0),
+                "{b}: {} vs {want}",
+                out[b]
+            );
+            seen += usize::from(sw > 0.0);
+        }
+        assert!(
+            seen > 5 && seen < walls.len(),
+            "{seen} wall particles see fluid"
+        );
     }
 }

@@ -2,8 +2,9 @@
 //! Pajarola 2008, the paper's eq. 4 with its typo fixed, plus the wall term of Akinci et al. 2012):
 //! ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
 
+use super::boundary::{Boundary, WallPressureTerms};
 use super::neighbours::{NeighbourLists, PairValues};
-use super::{boundary::Boundary, domain::Domain, kernel::CubicSpline, Real, Vect};
+use super::{domain::Domain, kernel::CubicSpline, Real, Vect};
 use rayon::prelude::*;
 
 #[derive(Clone, Debug, Default)]
@@ -83,6 +84,8 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub ff_grad: &'a PairValues<Real>,
     pub fb_grad: &'a PairValues<Real>,
     pub walls: &'a Boundary<D>,
+    /// The wall pressure's weights at the step's positions.
+    pub wall_p: &'a WallPressureTerms,
 }
 
 /// Summation density at positions `x` (current or predicted) into `out`, against the walls

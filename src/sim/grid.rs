@@ -1,9 +1,10 @@
 //! Uniform-grid neighbour search: a counting sort of particles into cells, rebuilt every step.
 //! Cells are h/3 long along x and h along the other axes, so a particle's neighbours lie within
 //! three cells of its own along x and one along the others. Cells along x are contiguous in the
-//! sorted order, so a query scans 3^(D−1) rows, each one slice of 2⅓ h: fewer candidates than
-//! cubic cells of edge h (3h rows) for the same number of slices (measured: cubes of h/2, with
-//! five times the slices, were slower). Rows too far off in y and z are skipped. Periodic axes
+//! sorted order, so a cell's neighbourhood is 3^(D−1) rows, each one slice of 2⅓ h: fewer
+//! candidates than cubic cells of edge h (3h rows) for the same number of slices (measured: cubes
+//! of h/2, with five times the slices, were slower). The rows are gathered once per cell into
+//! contiguous arrays that every query in the cell scans (`gather_neighbourhood`). Periodic axes
 //! wrap. Particles outside the grid are clamped into its edge cells, which keeps "within h ⇒
 //! adjacent cells" true (clamping never increases a distance in cells).
 
@@ -18,7 +19,6 @@ const REACH: usize = 1;
 #[derive(Clone, Debug)]
 pub struct Grid<const D: usize> {
     map: CellMap<D>,
-    h2: Real,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     /// Positions in sorted order, so a cell's candidates stream from one contiguous slice; also
@@ -32,11 +32,28 @@ pub struct Grid<const D: usize> {
     reach: Vec<bool>,
 }
 
-/// The particles of a run of cells: their indices and positions (as vectors and per axis).
-pub struct Candidates<'a, const D: usize> {
-    pub idx: &'a [u32],
-    pub x: &'a [Vect<D>],
-    pub axis: [&'a [Real]; D],
+/// The candidates of one cell's neighbourhood, gathered into contiguous arrays (see
+/// `Grid::gather_neighbourhood`).
+#[derive(Clone, Debug)]
+pub struct CandidateBuffer<const D: usize> {
+    pub idx: Vec<u32>,
+    pub axis: [Vec<Real>; D],
+}
+
+impl<const D: usize> Default for CandidateBuffer<D> {
+    fn default() -> Self {
+        Self {
+            idx: Vec::new(),
+            axis: std::array::from_fn(|_| Vec::new()),
+        }
+    }
+}
+
+impl<const D: usize> CandidateBuffer<D> {
+    fn clear(&mut self) {
+        self.idx.clear();
+        self.axis.iter_mut().for_each(Vec::clear);
+    }
 }
 
 /// Position → cell mapping; small and `Copy` so parallel loops can hold it by value.
@@ -141,7 +158,6 @@ impl<const D: usize> Grid<D> {
                 strides,
                 periodic: domain.periodic,
             },
-            h2: h * h,
             cell_start: vec![0; total + 1],
             sorted: Vec::new(),
             sorted_x: Vec::new(),
@@ -260,36 +276,35 @@ impl<const D: usize> Grid<D> {
         self.reach.is_empty() || self.reach[self.map.linear(&self.map.coords(x))]
     }
 
-    /// Calls `f` with the particle indices (and their positions) of the cells that can hold
-    /// neighbours of x. Cells along x are contiguous in the sorted order, so each row of cells
-    /// comes as one slice; a periodic x axis falls back to single cells.
+    /// The cell of x (its linear index), as `gather_neighbourhood` keys it.
     #[inline(always)]
-    pub fn for_each_adjacent_cell(&self, x: &Vect<D>, mut f: impl FnMut(Candidates<'_, D>)) {
+    pub fn cell_index(&self, x: &Vect<D>) -> usize {
+        self.map.linear(&self.map.coords(x))
+    }
+
+    /// Appends to `out` every particle of the rows of cells that can hold a neighbour of any
+    /// point in the cell of x: the 3^(D−1) rows, each the 2·REACH_X + 1 cells round it along x
+    /// (wrapped on periodic axes, clipped at the others).
+    pub fn gather_neighbourhood(&self, x: &Vect<D>, out: &mut CandidateBuffer<D>) {
+        out.clear();
         let m = &self.map;
         let c = m.coords(x);
         let nx = m.dims[0];
         let r = REACH as isize;
         let span = 2 * REACH + 1;
-        let mut off = [0usize; D]; // axes 1.. each 0..span, meaning −R..+R
+        let mut off = [0usize; D];
+        let mut push = |s: usize, e: usize| {
+            out.idx.extend_from_slice(&self.sorted[s..e]);
+            for k in 0..D {
+                out.axis[k].extend_from_slice(&self.sorted_axis[k][s..e]);
+            }
+        };
         'outer: loop {
             let mut base = 0usize;
             let mut ok = true;
-            let mut gap2 = 0.0;
             for k in 1..D {
                 let n = m.dims[k] as isize;
-                let o = off[k] as isize - r;
-                let mut ck = c[k] as isize + o;
-                if o != 0 {
-                    // Distance from x to the near face of that cell along k.
-                    let cs = 1.0 / m.inv_cell[k];
-                    let rel = x[k] - m.origin[k] - c[k] as Real * cs;
-                    let g = if o > 0 {
-                        (o - 1) as Real * cs + (cs - rel)
-                    } else {
-                        (-o - 1) as Real * cs + rel
-                    };
-                    gap2 += g.max(0.0) * g.max(0.0);
-                }
+                let mut ck = c[k] as isize + off[k] as isize - r;
                 if ck < 0 || ck >= n {
                     if m.periodic[k] {
                         ck = ck.rem_euclid(n);
@@ -300,44 +315,20 @@ impl<const D: usize> Grid<D> {
                 }
                 base += ck as usize * m.strides[k];
             }
-            // A little slack: the gap is computed in f32 and a candidate at r = h − ulp must stay.
-            if ok && gap2 < self.h2 * 1.0001 {
+            if ok {
+                let start = |a: usize| self.cell_start[base + a] as usize;
                 if !m.periodic[0] {
-                    // Only the part of the row within h of x: a neighbour in this row is at
-                    // most sqrt(h² − gap²) away along x, so the row is cut to the cells that
-                    // span, within the fixed ±REACH_X (measured: a fifth fewer candidates).
-                    let ext = (self.h2 * 1.0001 - gap2).max(0.0).sqrt();
-                    // Truncation, not floor() (a libm call on baseline x86-64): the two differ
-                    // only below the grid, where the clamp to cell 0 makes them agree; NaN
-                    // casts to 0. Both ends bracket the query's own cell, so lo ≤ c[0] ≤ hi.
-                    let cell_x = |v: Real| {
-                        let i = ((v - m.origin[0]) * m.inv_cell[0]) as i64;
-                        i.clamp(0, nx as i64 - 1) as usize
-                    };
-                    let lo = cell_x(x[0] - ext).max(c[0].saturating_sub(REACH_X));
-                    let hi = cell_x(x[0] + ext).min((c[0] + REACH_X).min(nx - 1));
-                    let s = self.cell_start[base + lo] as usize;
-                    let e = self.cell_start[base + hi + 1] as usize;
-                    if e > s {
-                        f(self.candidates(s, e));
-                    }
+                    let lo = c[0].saturating_sub(REACH_X);
+                    let hi = (c[0] + REACH_X).min(nx - 1);
+                    push(start(lo), start(hi + 1));
                 } else {
-                    // The 2·REACH_X + 1 cells round c[0], as at most two slices of the row (one
-                    // when they do not cross the seam), in the order the cells come round.
                     let lo = (c[0] + nx - REACH_X) % nx;
-                    let hi = lo + 2 * REACH_X; // inclusive, may pass nx − 1
-                    let mut slice = |a: usize, b: usize| {
-                        let s = self.cell_start[base + a] as usize;
-                        let e = self.cell_start[base + b + 1] as usize;
-                        if e > s {
-                            f(self.candidates(s, e));
-                        }
-                    };
+                    let hi = lo + 2 * REACH_X;
                     if hi < nx {
-                        slice(lo, hi);
+                        push(start(lo), start(hi + 1));
                     } else {
-                        slice(lo, nx - 1);
-                        slice(0, hi - nx);
+                        push(start(lo), start(nx));
+                        push(start(0), start(hi - nx + 1));
                     }
                 }
             }
@@ -349,15 +340,6 @@ impl<const D: usize> Grid<D> {
                 off[k] = 0;
             }
             break;
-        }
-    }
-
-    #[inline(always)]
-    fn candidates(&self, s: usize, e: usize) -> Candidates<'_, D> {
-        Candidates {
-            idx: &self.sorted[s..e],
-            x: &self.sorted_x[s..e],
-            axis: std::array::from_fn(|k| &self.sorted_axis[k][s..e]),
         }
     }
 

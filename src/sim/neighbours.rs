@@ -4,10 +4,13 @@
 //! are kept between steps (no allocation once warmed up).
 
 use super::domain::Domain;
-use super::grid::Grid;
+use super::grid::{CandidateBuffer, Grid};
 use super::kernel::CubicSpline;
 use super::{Real, Vect};
 use rayon::prelude::*;
+
+/// A kernel, optional per-target weights, and the per-query sums to fill (`build_with_kernel`).
+type KernelSums<'a, const D: usize> = (&'a CubicSpline<D>, Option<&'a [Real]>, &'a mut [Real]);
 
 /// Particles per list chunk (the unit of parallel work for list building).
 const CHUNK: usize = 256;
@@ -28,9 +31,59 @@ impl NeighbourLists {
         domain: &Domain<D>,
         h: Real,
     ) {
+        let none = None::<KernelSums<'_, D>>;
+        self.build_inner::<D, false>(queries, grid, domain, h, &mut PairValues::default(), none);
+    }
+
+    /// `build`, also giving each pair its kernel gradient factor F_ij = W'(r)/r in `factors`
+    /// (laid out like the lists), so that ∇W_ij = (x_i − y_j)·F_ij, and each query its kernel
+    /// sum Σ_j c_j W(r_ij) (c_j = `weights[j]`, or 1) in `sums`: the step's density comes with
+    /// the search. Both come from the distances the search measured, while they are in cache
+    /// (measured, 98k dam break: a pass that gathered positions again to recompute them took
+    /// 5.2 ms a step; keeping r² per pair for a pass of its own, 5.7 ms with the extra stores).
+    ///
+    /// One scalar per pair, not the gradient vector: the pressure force streams its pair values
+    /// once per PCISPH iteration, and rebuilding the difference from positions (which
+    /// neighbours share in cache) halves what it reads (measured, 98k dam break: the pressure
+    /// force pass was bound by that stream).
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_with_kernel<const D: usize>(
+        &mut self,
+        queries: &[Vect<D>],
+        grid: &Grid<D>,
+        domain: &Domain<D>,
+        kernel: &CubicSpline<D>,
+        weights: Option<&[Real]>,
+        factors: &mut PairValues<Real>,
+        sums: &mut [Real],
+    ) {
+        let k = Some((kernel, weights, sums));
+        self.build_inner::<D, true>(queries, grid, domain, kernel.h(), factors, k);
+    }
+
+    fn build_inner<const D: usize, const K: bool>(
+        &mut self,
+        queries: &[Vect<D>],
+        grid: &Grid<D>,
+        domain: &Domain<D>,
+        h: Real,
+        r2: &mut PairValues<Real>,
+        kernel: Option<KernelSums<'_, D>>,
+    ) {
         let n = queries.len();
         let nchunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Vec::new);
+        // Without K these are empty vectors that are never filled (no allocation).
+        r2.chunks.resize_with(nchunks, Vec::new);
+        let (kernel, weights, mut sums) = match kernel {
+            Some((k, w, s)) => (Some(k), w, s),
+            None => (None, None, &mut [][..]),
+        };
+        let mut no_sums = vec![];
+        if !K {
+            no_sums.resize(n, 0.0);
+            sums = &mut no_sums[..];
+        }
         self.ranges.resize(n, (0, 0));
         let h2 = h * h;
         let period: [Real; D] = std::array::from_fn(|k| domain.length(k));
@@ -38,74 +91,43 @@ impl NeighbourLists {
         self.chunks
             .par_iter_mut()
             .zip(self.ranges.par_chunks_mut(CHUNK))
+            .zip(r2.chunks.par_iter_mut())
+            .zip(sums.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, (buf, ranges))| {
-                buf.clear();
-                for (k, range) in ranges.iter_mut().enumerate() {
-                    let xi = &queries[c * CHUNK + k];
-                    let start = buf.len() as u32;
-                    if !grid.may_have_neighbours(xi) {
-                        *range = (start, start);
-                        continue;
-                    }
-                    grid.for_each_adjacent_cell(xi, |c| {
-                        let n = c.idx.len();
-                        let mut d2 = [0.0 as Real; 64];
-                        let mut q0 = 0;
-                        // In blocks of 64: distances first (loops the compiler vectorises),
-                        // then a mask of the ones within h, and only its set bits are
-                        // copied (about one candidate in five is a neighbour: a compaction
-                        // that stored every candidate spent a third of the build on it).
-                        while q0 < n {
-                            let q1 = (q0 + 64).min(n);
-                            let m = q1 - q0;
-                            for k in 0..D {
-                                let xk = xi[k];
-                                let ax = &c.axis[k][q0..q1];
-                                let first = k == 0;
-                                if periodic[k] {
-                                    // Both ends are wrapped into the period, so one image
-                                    // shift at most; selects, not round() (a libm call on
-                                    // baseline x86-64 that kept this loop scalar).
-                                    let (l, half) = (period[k], 0.5 * period[k]);
-                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
-                                        let d = xk - a;
-                                        let d = if d > half {
-                                            d - l
-                                        } else if d < -half {
-                                            d + l
-                                        } else {
-                                            d
-                                        };
-                                        *v = if first { d * d } else { *v + d * d };
-                                    }
-                                } else if first {
-                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
-                                        let d = xk - a;
-                                        *v = d * d;
-                                    }
-                                } else {
-                                    for (v, &a) in d2[..m].iter_mut().zip(ax) {
-                                        let d = xk - a;
-                                        *v += d * d;
-                                    }
-                                }
-                            }
-                            let mut mask = 0u64;
-                            for (q, &v) in d2[..m].iter().enumerate() {
-                                mask |= u64::from(v < h2) << q;
-                            }
-                            let idx = &c.idx[q0..q1];
-                            while mask != 0 {
-                                buf.push(idx[mask.trailing_zeros() as usize]);
-                                mask &= mask - 1;
-                            }
-                            q0 = q1;
+            .for_each_init(
+                CandidateBuffer::<D>::default,
+                |cand, (c, (((buf, ranges), dist), sums))| {
+                    buf.clear();
+                    dist.clear();
+                    let mut dist = K.then_some(dist);
+                    let mut cached = usize::MAX;
+                    for (k, range) in ranges.iter_mut().enumerate() {
+                        let xi = &queries[c * CHUNK + k];
+                        let start = buf.len() as u32;
+                        if !grid.may_have_neighbours(xi) {
+                            *range = (start, start);
+                            sums[k] = 0.0;
+                            continue;
                         }
-                    });
-                    *range = (start, buf.len() as u32);
-                }
-            });
+                        // Queries come in cell order (the Morton reorder), so consecutive ones
+                        // mostly share a cell and its gathered candidates: one long run of
+                        // distance tests per query instead of nine short rows, each with its
+                        // own set-up and remainder (measured on the 24k dam break: 5.4 → 2.5
+                        // ms a step for the fluid lists).
+                        let cell = grid.cell_index(xi);
+                        if cell != cached {
+                            grid.gather_neighbourhood(xi, cand);
+                            cached = cell;
+                        }
+                        within(xi, cand, &period, &periodic, h2, buf, dist.as_deref_mut());
+                        *range = (start, buf.len() as u32);
+                        if let (Some(d), Some(kern)) = (dist.as_deref_mut(), kernel) {
+                            let s = start as usize;
+                            sums[k] = kernel_pass(kern, &mut d[s..], &buf[s..], weights);
+                        }
+                    }
+                },
+            );
     }
 
     /// The transpose: for each of `n_targets` targets, the queries that list it, in increasing
@@ -165,58 +187,26 @@ impl NeighbourLists {
             });
     }
 
-    /// Per pair the kernel gradient's factor F_ij = W'(r)/r, laid out like the lists, so that
-    /// ∇W_ij = (x_i − y_j)·F_ij; and per query the kernel sum Σ_j c_j W(x_i − y_j) (c_j =
-    /// `weights[j]`, or 1) into `sums`, so the density comes with the distances the factors
-    /// need instead of a pass of its own. One scalar per pair, not the gradient vector: the
-    /// pressure force streams its pair values once per PCISPH iteration, and rebuilding the
-    /// difference from positions (which neighbours share in cache) halves what it reads
-    /// (measured, 98k dam break: the pressure force pass was bound by that stream).
-    /// Distances in batches, the kernel over a batch in loops that vectorise.
-    #[allow(clippy::too_many_arguments)]
-    pub fn kernel_factors<const D: usize>(
+    /// Per query i, `f(i, list, values)` pushes one value per pair of `list` onto `values` and
+    /// returns the query's own value, stored in `per[i]`: pair values laid out like the lists,
+    /// with a per-query summary made in the same pass.
+    pub fn map_lists<T: Send, S: Send>(
         &self,
-        out: &mut PairValues<Real>,
-        sums: &mut [Real],
-        x: &[Vect<D>],
-        y: &[Vect<D>],
-        weights: Option<&[Real]>,
-        domain: &Domain<D>,
-        kernel: &CubicSpline<D>,
+        out: &mut PairValues<T>,
+        per: &mut [S],
+        f: impl Fn(usize, &[u32], &mut Vec<T>) -> S + Sync,
     ) {
-        const B: usize = 64;
         out.chunks.resize_with(self.chunks.len(), Vec::new);
         out.chunks
             .par_iter_mut()
-            .zip(sums.par_chunks_mut(CHUNK))
             .zip(self.chunks.par_iter())
             .zip(self.ranges.par_chunks(CHUNK))
+            .zip(per.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, (((vals, sums), idx), ranges))| {
+            .for_each(|(c, (((vals, idx), ranges), per))| {
                 vals.clear();
-                let mut r2 = [0.0 as Real; B];
-                let mut f = [0.0 as Real; B];
-                let mut cw = [1.0 as Real; B];
-                for (k, (&(s, e), sum)) in ranges.iter().zip(sums.iter_mut()).enumerate() {
-                    let xi = &x[c * CHUNK + k];
-                    let mut total = 0.0;
-                    for js in idx[s as usize..e as usize].chunks(B) {
-                        let m = js.len();
-                        for (r, &j) in r2.iter_mut().zip(js) {
-                            *r = domain.delta(xi, &y[j as usize]).norm_squared();
-                        }
-                        if let Some(wt) = weights {
-                            for (c, &j) in cw.iter_mut().zip(js) {
-                                *c = wt[j as usize];
-                            }
-                        }
-                        for (fv, &r) in f[..m].iter_mut().zip(&r2[..m]) {
-                            *fv = kernel.dw_over_r_of_r2(r);
-                        }
-                        total += kernel.sum_w(&r2[..m], weights.map(|_| &cw[..m]));
-                        vals.extend_from_slice(&f[..m]);
-                    }
-                    *sum = total;
+                for (k, (&(s, e), p)) in ranges.iter().zip(per.iter_mut()).enumerate() {
+                    *p = f(c * CHUNK + k, &idx[s as usize..e as usize], vals);
                 }
             });
     }
@@ -246,6 +236,117 @@ impl NeighbourLists {
     /// Total number of pairs.
     pub fn pairs(&self) -> usize {
         self.chunks.iter().map(|c| c.len()).sum()
+    }
+}
+
+/// Over one query's pairs: Σ_j c_j W(r_ij) (c_j = `weights[j]`, or 1), and each r² replaced by
+/// W'(r)/r, in batches whose loops vectorise.
+#[inline(always)]
+fn kernel_pass<const D: usize>(
+    kernel: &CubicSpline<D>,
+    r2: &mut [Real],
+    idx: &[u32],
+    weights: Option<&[Real]>,
+) -> Real {
+    const B: usize = 64;
+    let mut cw = [1.0 as Real; B];
+    let mut total = 0.0;
+    for (r2, js) in r2.chunks_mut(B).zip(idx.chunks(B)) {
+        let m = js.len();
+        if let Some(wt) = weights {
+            for (c, &j) in cw.iter_mut().zip(js) {
+                *c = wt[j as usize];
+            }
+        }
+        total += kernel.sum_w(r2, weights.map(|_| &cw[..m]));
+        for v in r2.iter_mut() {
+            *v = kernel.dw_over_r_of_r2(*v);
+        }
+    }
+    total
+}
+
+/// Appends to `out` the candidates within √h2 of xi, in their order. In blocks of 64: distances
+/// first (loops the compiler vectorises), then a mask of the ones within h, and only its set bits
+/// are copied (about one candidate in five is a neighbour: a compaction that stored every
+/// candidate spent a third of the build on it).
+#[inline(always)]
+fn within<const D: usize>(
+    xi: &Vect<D>,
+    cand: &CandidateBuffer<D>,
+    period: &[Real; D],
+    periodic: &[bool; D],
+    h2: Real,
+    out: &mut Vec<u32>,
+    mut out_r2: Option<&mut Vec<Real>>,
+) {
+    let n = cand.idx.len();
+    let mut d2 = [0.0 as Real; 64];
+    let mut q0 = 0;
+    while q0 < n {
+        let q1 = (q0 + 64).min(n);
+        let m = q1 - q0;
+        for k in 0..D {
+            let xk = xi[k];
+            let ax = &cand.axis[k][q0..q1];
+            let first = k == 0;
+            if periodic[k] {
+                // Both ends are wrapped into the period, so one image shift at most; selects,
+                // not round() (a libm call on baseline x86-64 that kept this loop scalar).
+                let (l, half) = (period[k], 0.5 * period[k]);
+                for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                    let d = xk - a;
+                    let d = if d > half {
+                        d - l
+                    } else if d < -half {
+                        d + l
+                    } else {
+                        d
+                    };
+                    *v = if first { d * d } else { *v + d * d };
+                }
+            } else if first {
+                for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                    let d = xk - a;
+                    *v = d * d;
+                }
+            } else {
+                for (v, &a) in d2[..m].iter_mut().zip(ax) {
+                    let d = xk - a;
+                    *v += d * d;
+                }
+            }
+        }
+        // Eight at a time with a fixed count, which compiles to a packed compare and a
+        // move-mask; the lanes past m are masked off.
+        let mut mask = 0u64;
+        for (g, v8) in d2.chunks_exact(8).enumerate().take(m.div_ceil(8)) {
+            let mut b = 0u64;
+            for (t, &v) in v8.iter().enumerate() {
+                b |= u64::from(v < h2) << t;
+            }
+            mask |= b << (8 * g);
+        }
+        if m < 64 {
+            mask &= (1u64 << m) - 1;
+        }
+        let idx = &cand.idx[q0..q1];
+        out.reserve(mask.count_ones() as usize);
+        if let Some(r2) = out_r2.as_deref_mut() {
+            r2.reserve(mask.count_ones() as usize);
+            while mask != 0 {
+                let q = mask.trailing_zeros() as usize;
+                out.push(idx[q]);
+                r2.push(d2[q]);
+                mask &= mask - 1;
+            }
+        } else {
+            while mask != 0 {
+                out.push(idx[mask.trailing_zeros() as usize]);
+                mask &= mask - 1;
+            }
+        }
+        q0 = q1;
     }
 }
 
@@ -302,6 +403,53 @@ mod tests {
         for i in 0..pts.len() {
             assert_eq!(marked.of(i), nl.of(i), "particle {i}, marked grid");
         }
+    }
+
+    #[test]
+    fn kernel_values_come_with_the_lists() {
+        // The factors and weighted kernel sums of `build_with_kernel` against a direct
+        // evaluation, on a marked grid whose far queries are skipped: their sums must be
+        // zero whatever the buffer held before (here NaN), not left stale.
+        let h = 0.1;
+        let k = CubicSpline::<3>::new(h);
+        let dom = Domain::new(
+            Vect::<3>::zeros(),
+            Vect::<3>::repeat(1.0),
+            [false, true, false],
+        );
+        let t = random::<3>(400, 0.0, 0.3, 21);
+        let q = random::<3>(1200, 0.0, 1.0, 22);
+        let wt: Vec<Real> = (0..t.len()).map(|j| 0.5 + (j % 7) as Real * 0.1).collect();
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&t);
+        g.mark_reach();
+        let mut nl = NeighbourLists::default();
+        let mut f = PairValues::default();
+        let mut sums = vec![Real::NAN; q.len()];
+        nl.build_with_kernel(&q, &g, &dom, &k, Some(&wt), &mut f, &mut sums);
+        let mut plain = NeighbourLists::default();
+        plain.build(&q, &g, &dom, h);
+        let mut skipped = 0;
+        for (i, p) in q.iter().enumerate() {
+            assert_eq!(nl.of(i), plain.of(i), "query {i}: same lists");
+            let mut direct = 0.0;
+            for (&j, &fv) in nl.of(i).iter().zip(nl.values_of(&f, i)) {
+                let r = dom.delta(p, &t[j as usize]).norm();
+                direct += wt[j as usize] * k.w(r);
+                let want = k.dw_over_r(r);
+                assert!(
+                    (fv - want).abs() <= 1e-4 * want.abs().max(1.0),
+                    "{fv} vs {want}"
+                );
+            }
+            assert!(
+                (sums[i] - direct).abs() <= 1e-5 * direct.abs().max(1.0),
+                "query {i}: {} vs {direct}",
+                sums[i]
+            );
+            skipped += usize::from(!g.may_have_neighbours(p));
+        }
+        assert!(skipped > 500, "{skipped} queries skipped");
     }
 
     #[test]

@@ -52,6 +52,8 @@ pub fn non_pressure_accelerations<const D: usize>(
         return;
     }
     const B: usize = 64;
+    // Per particle, not per pair: a division in the pair loop cost more than the kernel.
+    let vol: Vec<Real> = density.par_iter().map(|&r| mass / r).collect();
     out.par_iter_mut()
         .enumerate()
         .with_min_len(256)
@@ -79,7 +81,7 @@ pub fn non_pressure_accelerations<const D: usize>(
                 }
                 for q in 0..m {
                     let j = js[q] as usize;
-                    let vj_vol = mass / density[j];
+                    let vj_vol = vol[j];
                     let vij = vi - v[j];
                     if with_visc {
                         visc += d[q] * (gs[q] * vj_vol * vij.dot(&d[q]) / (r2[q] + t.h2_eps));
@@ -89,7 +91,8 @@ pub fn non_pressure_accelerations<const D: usize>(
                     }
                 }
             }
-            for &b in nb.fb.of(i) {
+            // Walls enter the viscosity only (XSPH skips them, see above).
+            for &b in nb.fb.of(i).iter().filter(|_| with_visc) {
                 let b = b as usize;
                 let d = nb.domain.delta(xi, &walls.x[b]);
                 let r2 = d.norm_squared();
@@ -99,9 +102,7 @@ pub fn non_pressure_accelerations<const D: usize>(
                 let r = r2.sqrt();
                 let vb_vol = walls.psi[b] / rho0;
                 let vib = vi - walls.v[b];
-                if with_visc {
-                    visc += k.grad(&d, r) * (vb_vol * vib.dot(&d) / (r2 + t.h2_eps));
-                }
+                visc += k.grad(&d, r) * (vb_vol * vib.dot(&d) / (r2 + t.h2_eps));
             }
             *ai = gravity + visc * (t.visc / rho_i) + xsph * t.xsph_over_dt;
         });

@@ -2,7 +2,7 @@
 //! a call into the file named for it. Stages a scene does not use cost nothing.
 
 use super::bodies::Bodies;
-use super::boundary::{band_weight, reaction_forces, Boundary};
+use super::boundary::{band_weight, reaction_forces, Boundary, WallPressureTerms};
 use super::domain::Domain;
 use super::drive::FlowDrive;
 use super::fluid::{Fluid, Neighbourhood};
@@ -118,6 +118,7 @@ pub struct World<const D: usize> {
     /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
     /// while reading the walls).
     wall_pressure: Vec<Real>,
+    wall_p_terms: WallPressureTerms,
     /// Boundary positions at the end of the step, `x_b + v_b Δt`, where PCISPH's predicted
     /// fluid positions meet the walls (shape-matched particles: `movable`); empty while no body
     /// moves.
@@ -213,6 +214,7 @@ impl<const D: usize> World<D> {
             fb: NeighbourLists::default(),
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
+            wall_p_terms: WallPressureTerms::default(),
             walls_x_pred: Vec::new(),
             wall_density: Vec::new(),
             movable: Vec::new(),
@@ -409,31 +411,25 @@ impl<const D: usize> World<D> {
         }
         self.fluid_grid.rebuild(&self.fluid.x);
         let h = self.params.support;
-        self.ff
-            .build(&self.fluid.x, &self.fluid_grid, &self.domain, h);
-        self.fb
-            .build(&self.fluid.x, &self.wall_grid, &self.domain, h);
-        self.fb.transpose_into(self.walls.len(), &mut self.bf);
-        // Kernel gradients at the step's positions, reused by every pressure iteration.
+        // Kernel gradients at the step's positions, reused by every pressure iteration, come
+        // with the search, and so does the step's density: ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
         {
-            let (k, dom, x, wx) = (&self.kernel, &self.domain, &self.fluid.x, &self.walls.x);
-            // The step's density comes with them: ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
+            let (x, dom, k) = (&self.fluid.x, &self.domain, &self.kernel);
             let n = x.len();
             self.fluid.density.resize(n, 0.0);
             self.wall_density.resize(n, 0.0);
             let rho = &mut self.fluid.density;
-            let psi = &self.walls.psi[..];
+            let (ff, fb) = (&mut self.ff_grad, &mut self.fb_grad);
             self.ff
-                .kernel_factors(&mut self.ff_grad, rho, x, x, None, dom, k);
-            self.fb.kernel_factors(
-                &mut self.fb_grad,
-                &mut self.wall_density,
-                x,
-                wx,
-                Some(psi),
-                dom,
-                k,
-            );
+                .build_with_kernel(x, &self.fluid_grid, dom, k, None, ff, rho);
+            let psi = Some(&self.walls.psi[..]);
+            let rho_b = &mut self.wall_density;
+            self.fb
+                .build_with_kernel(x, &self.wall_grid, dom, k, psi, fb, rho_b);
+            self.fb.transpose_into(self.walls.len(), &mut self.bf);
+            let (g, rho0) = (&self.params.gravity, self.fluid.rest_density);
+            self.wall_p_terms
+                .update(&self.bf, &self.walls.x, x, dom, k, g, rho0);
             let mass = self.fluid.mass;
             rho.par_iter_mut()
                 .zip(self.wall_density.par_iter())
@@ -453,6 +449,7 @@ impl<const D: usize> World<D> {
             ff_grad: &self.ff_grad,
             fb_grad: &self.fb_grad,
             walls: &self.walls,
+            wall_p: &self.wall_p_terms,
         };
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
         let n = self.fluid.len();
@@ -490,7 +487,6 @@ impl<const D: usize> World<D> {
                 &nb,
                 &mut self.fluid,
                 &mut self.wall_pressure,
-                &self.params.gravity,
                 dt,
                 &self.params.pcisph,
                 self.params.background_pressure,
@@ -503,7 +499,6 @@ impl<const D: usize> World<D> {
                     &nb,
                     &mut self.fluid,
                     &mut self.wall_pressure,
-                    &self.params.gravity,
                     self.params.speed_of_sound,
                     self.params.background_pressure,
                 );

@@ -41,6 +41,13 @@ impl Method {
 /// pressure: measured +58% pressure in the bottom layer of a settled tank and a dam-break column
 /// draining 15–20% slow. Mirroring p_b = p_i into both halves fixes those but ties each
 /// particle to its own pressure twice over, and a settled tank shook itself apart at Δt = 2 ms.
+///
+/// `packed` is scratch: positions and pressure side by side in one 16-byte record per particle,
+/// so that each pair reads one record and does its arithmetic in one 4-lane vector (measured on
+/// the dam break, alternating builds: the pressure solve 4.28 → 3.92 ms a step at 24k and
+/// 19.0 → 18.3 ms at 98k; packing the predicted positions of the density pass the same way
+/// gained nothing, so it reads them as they are).
+#[allow(clippy::too_many_arguments)]
 pub fn pressure_accelerations<const D: usize>(
     nb: &Neighbourhood<D>,
     x: &[Vect<D>],
@@ -48,22 +55,50 @@ pub fn pressure_accelerations<const D: usize>(
     p_wall: &[Real],
     mass: Real,
     rho0: Real,
+    packed: &mut Vec<[Real; 4]>,
     out: &mut [Vect<D>],
 ) {
     let inv_rho02 = 1.0 / (rho0 * rho0);
     let walls = nb.walls;
+    packed.resize(x.len(), [0.0; 4]);
+    packed
+        .par_iter_mut()
+        .zip(x.par_iter().zip(p.par_iter()))
+        .with_min_len(4096)
+        .for_each(|(q, (x, &p))| {
+            *q = [0.0; 4];
+            q[..D].copy_from_slice(x.as_slice());
+            q[3] = p;
+        });
+    let packed = &packed[..];
+    let periodic = nb.domain.any_periodic();
     out.par_iter_mut()
         .enumerate()
         .with_min_len(256)
         .for_each(|(i, ai)| {
             let pi = p[i];
-            let mut a = Vect::<D>::zeros();
             // Gradients at the step's positions x: their factors cached once per step, the
             // differences rebuilt here (∇W_ii = 0).
             let xi = &x[i];
-            for (&j, &f) in nb.ff.of(i).iter().zip(nb.ff.values_of(nb.ff_grad, i)) {
-                let j = j as usize;
-                a += nb.domain.delta(xi, &x[j]) * (f * (pi + p[j]));
+            let (js, fs) = (nb.ff.of(i), nb.ff.values_of(nb.ff_grad, i));
+            let mut a = Vect::<D>::zeros();
+            if periodic {
+                for (&j, &f) in js.iter().zip(fs) {
+                    let j = j as usize;
+                    a += nb.domain.delta(xi, &x[j]) * (f * (pi + p[j]));
+                }
+            } else {
+                // Lane 3 carries p_i − p_j, unused.
+                let qi = packed[i];
+                let mut acc = [0.0 as Real; 4];
+                for (&j, &f) in js.iter().zip(fs) {
+                    let qj = &packed[j as usize];
+                    let s = f * (pi + qj[3]);
+                    for k in 0..4 {
+                        acc[k] += (qi[k] - qj[k]) * s;
+                    }
+                }
+                a = Vect::<D>::from_fn(|k, _| acc[k]);
             }
             let mut ab = Vect::<D>::zeros();
             for (&b, &f) in nb.fb.of(i).iter().zip(nb.fb.values_of(nb.fb_grad, i)) {

@@ -25,6 +25,8 @@ pub struct PcisphParams {
 pub struct Pcisph<const D: usize> {
     x_pred: Vec<Vect<D>>,
     rho_pred: Vec<Real>,
+    /// Scratch of the pressure force (see `pressure_accelerations`).
+    packed: Vec<[Real; 4]>,
     /// Σ_j |∇W_ij|² of a particle with a full lattice neighbourhood (j ≠ i).
     grad_sq_sum: Real,
     /// The last solve hit the iteration limit: its pressure is no guess to start from.
@@ -86,7 +88,6 @@ impl<const D: usize> Pcisph<D> {
         nb: &Neighbourhood<D>,
         fluid: &mut Fluid<D>,
         p_wall: &mut [Real],
-        gravity: &Vect<D>,
         dt: Real,
         params: &PcisphParams,
         background_pressure: Real,
@@ -181,7 +182,7 @@ impl<const D: usize> Pcisph<D> {
                 .enumerate()
                 .with_min_len(1024)
                 .for_each(|(i, p)| *p = (*p + delta * (rho_pred[i] - rho0)).max(0.0));
-            wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
+            wall_pressure(nb, &fluid.pressure, p_wall);
             pressure_accelerations(
                 nb,
                 &fluid.x,
@@ -189,6 +190,7 @@ impl<const D: usize> Pcisph<D> {
                 p_wall,
                 mass,
                 rho0,
+                &mut self.packed,
                 &mut fluid.pressure_accel,
             );
             // Shape-matched particles answer this pressure within the step, as the fluid's own
@@ -224,7 +226,7 @@ impl<const D: usize> Pcisph<D> {
                 if !converged && kept < err {
                     fluid.pressure.copy_from_slice(&self.best_p);
                     fluid.pressure_accel.copy_from_slice(&self.best_ap);
-                    wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
+                    wall_pressure(nb, &fluid.pressure, p_wall);
                     let p = (&fluid.pressure[..], &p_wall[..]);
                     move_with_pressure(nb, &fluid.x, p.0, p.1, consts, movable, walls_pred);
                     move_rigid_with_pressure(nb, &fluid.x, Some(p), consts, rigid, walls_pred);

@@ -4,7 +4,7 @@
 
 use super::super::boundary::wall_pressure;
 use super::super::fluid::{Fluid, Neighbourhood};
-use super::super::{Real, Vect};
+use super::super::Real;
 use super::pressure_accelerations;
 use rayon::prelude::*;
 
@@ -12,7 +12,6 @@ pub fn solve<const D: usize>(
     nb: &Neighbourhood<D>,
     fluid: &mut Fluid<D>,
     p_wall: &mut [Real],
-    gravity: &Vect<D>,
     speed_of_sound: Real,
     background_pressure: Real,
 ) {
@@ -26,7 +25,7 @@ pub fn solve<const D: usize>(
         .for_each(|(i, p)| {
             *p = (b * ((rho[i] / rho0).powi(7) - 1.0) + background_pressure).max(0.0)
         });
-    wall_pressure(nb, &fluid.x, &fluid.pressure, gravity, rho0, p_wall);
+    wall_pressure(nb, &fluid.pressure, p_wall);
     pressure_accelerations(
         nb,
         &fluid.x,
@@ -34,6 +33,7 @@ pub fn solve<const D: usize>(
         p_wall,
         fluid.mass,
         rho0,
+        &mut Vec::new(),
         &mut fluid.pressure_accel,
     );
 }
