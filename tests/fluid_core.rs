@@ -69,7 +69,7 @@ fn dambreak2d_validated() -> serde_json::Map<String, serde_json::Value> {
 /// unshifted height curve matches within 3%. Measured and reported in the issue's closing note;
 /// run with `cargo test --release -- --ignored`.
 #[test]
-#[ignore = "residual height error 0.137 against the goal 0.05 (0.128-0.143 between builds that differ only in float-sum order; front 0.069 passes); see the note on the fluid-core issue"]
+#[ignore = "residual height error 0.131 against the goal 0.05 (0.128-0.143 between builds that differ only in float-sum order; front 0.069 passes); see the note on the fluid-core issue"]
 fn dam_break_2d_matches_martin_moyce() {
     let case = cases::find("dambreak2d").unwrap();
     let s = case.scene(&RunOptions::default()).unwrap();
