@@ -78,16 +78,22 @@ bodies:
 
 /// Qiu, Liu & Han 2017, Sec. 3.3: block 49 × 24 mm, 800.52 kg/m³, released from the floor of a
 /// 150 mm tank with 52 mm of water (../shared/reference/floating_block_qiu_2017_experiment.csv).
-/// The block starts one particle spacing (1.2 mm) above the floor: with no fluid under it, no
+/// The block starts two particle spacings (2.4 mm) above the floor: with no fluid under it, no
 /// pressure can act on its underside and it would stay pressed to the floor (the experiment's
-/// block has a water film under it). What slows it: see `slow_body_feels_its_buoyancy`.
+/// block has a water film under it). The support is 2.75 r0, not the paper's 2 r0: eq. 5's
+/// zeroth-order residue drags a moving body in proportion to the pressure (see
+/// `slow_body_feels_its_buoyancy`), and a wider kernel has less of it. Measured 2026-12-18
+/// (2 threads): with 2 r0 a one-particle film never lifts off, a two-particle film trips the
+/// guard while settling (t = 0.14 s) and a 3 r0 start peaks at 0.70 s;
+/// with 2.75 r0 a one-particle film trips the guard while settling, and this start gives a mean
+/// of 41.7 mm (passes) and a period of 0.383 s (passes), but its first peak comes at 0.607 s.
 #[test]
-#[ignore = "fails: the block never lifts off: the one-particle film under it carries its weight (8.6–13.1 N/m against 9.24 N/m) but draws no water in, and the centre stays at 13.2 mm; started 3 r0 up it rises, too slowly (peak 42.5 mm at 0.70 s against 51 mm at 0.37 s); open in issue 3"]
+#[ignore = "fails: first peak at 0.607 s against 0.37 s (mean 41.7 mm and period 0.383 s pass): the block rises at 0.27 m/s² where the experiment's rises at about 1.1; eq. 5's drag on a moving body, open in issue 3"]
 fn floating_block_qiu_2017() {
     let settle = 0.5;
     let yaml = format!(
         "dim: 2
-fluid: {{spacing: 0.0012, viscosity: 0.001, xsph: 0.02}}
+fluid: {{spacing: 0.0012, support: 0.0033, viscosity: 0.001, xsph: 0.02}}
 solver: {{eta: 0.001}}
 time: {{dt: 0.0003, cfl: 0.4, duration: {}}}
 tank: {{min: [0, 0], max: [0.15, 0.1]}}
@@ -96,7 +102,7 @@ settle: {{time: {settle}, damping: 5.0}}
 bodies:
   - name: block
     urdf: package://fluid_node/floating_block.urdf
-    pose: {{xyz: [0.075, 0, 0.0132]}}
+    pose: {{xyz: [0.075, 0, 0.0144]}}
     kind: dynamic
     density: 800.52
     release_time: {settle}
@@ -240,6 +246,13 @@ bodies:
 /// the symmetric pressure force's zeroth-order term, 2 p_i Σ_j V_j ∇W_ij, resists every change
 /// a moving body makes to the particle arrangement, in proportion to the pressure. Sampling the
 /// body at r0/2 instead of r0 takes off 1 N/m of the 2.7. This is what slows the floating block.
+/// A wider kernel has less of it (2026-12-18, the deficit held − moving at 0.02 m/s by support,
+/// in r0: 2 → 2.89 N/m, 2.25 → 2.76, 2.5 → 1.16, 2.625 → 1.37, 2.75 → 0.70, 2.875 → 1.22,
+/// 3 → 1.97). Wang & Hu 2025 (arXiv 2507.18210) trace the excess dissipation of deep
+/// free-surface SPH to this residue; the reverse kernel gradient correction they test
+/// (Zhang, Adams & Hu 2024), tried here in the fluid–fluid term without particle relaxation,
+/// cut the deficit to 1.59 N/m where it corrected few particles and tripped the guard at
+/// 0.30–0.51 s where it corrected all of them.
 #[test]
 #[ignore = "fails: the moving block feels 24% less than its buoyancy (8.80 against 11.51 N/m held); the symmetric pressure force's drag at low speed, open in issue 3"]
 fn slow_body_feels_its_buoyancy() {
