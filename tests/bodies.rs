@@ -80,21 +80,26 @@ bodies:
 /// 150 mm tank with 52 mm of water (../shared/reference/floating_block_qiu_2017_experiment.csv).
 /// The block starts two particle spacings (2.4 mm) above the floor: with no fluid under it, no
 /// pressure can act on its underside and it would stay pressed to the floor (the experiment's
-/// block has a water film under it). The support is 2.75 r0, not the paper's 2 r0: eq. 5's
-/// zeroth-order residue drags a moving body in proportion to the pressure (see
-/// `slow_body_feels_its_buoyancy`), and a wider kernel has less of it. Measured 2026-12-18
-/// (2 threads): with 2 r0 a one-particle film never lifts off, a two-particle film trips the
-/// guard while settling (t = 0.14 s) and a 3 r0 start peaks at 0.70 s;
-/// with 2.75 r0 a one-particle film trips the guard while settling, and this start gives a mean
-/// of 41.7 mm (passes) and a period of 0.383 s (passes), but its first peak comes at 0.607 s.
+/// block has a water film under it). The support is 2.75 r0, not the paper's 2 r0, and the
+/// pressure force has the gradient correction: eq. 5's zeroth-order residue drags a moving
+/// body in proportion to the pressure (see `slow_body_feels_its_buoyancy`), and both take
+/// some of that off here. Measured 2026-12-18 (2 threads): with 2 r0 and eq. 5 a
+/// one-particle film never lifts off, a two-particle film trips the guard while settling
+/// (t = 0.14 s) and a 3 r0 start peaks at 0.70 s; with 2.75 r0 and eq. 5 this start peaks at
+/// 0.607 s (mean 41.7 mm, period 0.383 s); with the correction as well, at 0.543 s (mean
+/// 41.8 mm, period 0.386 s), at 42.8 mm where the experiment reaches 51 mm. Released at 36 mm
+/// the block's heave is damped at about ζ = 0.55 with or without the correction, the
+/// experiment's at about 0.06 (36.4 → 48.8 mm about 43.2). Where that damping comes from is
+/// not measured; the correction leaves alone the particles whose support the free surface
+/// cuts, and here few fluid particles are far from the surface.
 #[test]
-#[ignore = "fails: first peak at 0.607 s against 0.37 s (mean 41.7 mm and period 0.383 s pass): the block rises at 0.27 m/s² where the experiment's rises at about 1.1; eq. 5's drag on a moving body, open in issue 3"]
+#[ignore = "fails: first peak at 0.543 s against 0.37 s (mean 41.8 mm and period 0.386 s pass): the block's motion is damped at about ζ = 0.55 where the experiment's is at 0.06; open in issue 3"]
 fn floating_block_qiu_2017() {
     let settle = 0.5;
     let yaml = format!(
         "dim: 2
 fluid: {{spacing: 0.0012, support: 0.0033, viscosity: 0.001, xsph: 0.02}}
-solver: {{eta: 0.001}}
+solver: {{eta: 0.001, gradient_correction: true}}
 time: {{dt: 0.0003, cfl: 0.4, duration: {}}}
 tank: {{min: [0, 0], max: [0.15, 0.1]}}
 fluid_blocks: [{{min: [0, 0], max: [0.15, 0.052]}}]
@@ -204,7 +209,7 @@ fn block_force_while_moving(z0: f64, speed: f64) -> f64 {
     let yaml = format!(
         "dim: 2
 fluid: {{spacing: 0.0024, viscosity: 0.001, xsph: 0.0}}
-solver: {{eta: 0.001}}
+solver: {{eta: 0.002, gradient_correction: true}}
 time: {{dt: 0.0006, duration: 0.6}}
 tank: {{min: [0, 0], max: [0.15, 0.25]}}
 fluid_blocks: [{{min: [0, 0], max: [0.15, 0.22]}}]
@@ -222,48 +227,44 @@ bodies:
         unreachable!()
     };
     let (mut sum, mut n) = (0.0, 0);
-    pool(2).install(|| {
-        while w.time() < 0.6 {
-            w.step().unwrap();
-            if w.time() >= 0.33 {
-                sum += w.bodies.list[0].wrench.force.z;
-                n += 1;
-            }
+    while w.time() < 0.6 {
+        w.step().unwrap();
+        if w.time() >= 0.33 {
+            sum += w.bodies.list[0].wrench.force.z;
+            n += 1;
         }
-    });
+    }
     sum / n as f64
 }
 
 /// A body moving slowly through water at rest feels its buoyancy less a drag of about
-/// ½ρU²·b·C_d: 0.025 N/m for the block at 0.02 m/s (C_d ≈ 2.5), 0.2% of it. Measured: 8.80 N/m
-/// moving against 11.51 held at the window's mean height (Archimedes 11.54), 24% less. The
-/// deficit is mostly a drag: 0.7 N/m at 5 mm/s, 2.7 at 20 mm/s, and the force comes back to
-/// 10.4–10.8 N/m of 11.4 once the block stops. It is the same for μ = 0, 10⁻³ and 10⁻², for
-/// η = 0.0003 and 0.001, with or without side walls (periodic x: 2.3 N/m) and with particle
-/// shifting; it scales with the pressure level: half gravity halves it, and with no gravity a
-/// uniform 1400 Pa background pressure gives 2–4 N/m where 0 Pa gives 0.05–0.2. Removing the
-/// level from eq. 5's p_i + p_j (possible there, where it is uniform) cut it to about 0.5 N/m:
-/// the symmetric pressure force's zeroth-order term, 2 p_i Σ_j V_j ∇W_ij, resists every change
-/// a moving body makes to the particle arrangement, in proportion to the pressure. Sampling the
-/// body at r0/2 instead of r0 takes off 1 N/m of the 2.7. This is what slows the floating block.
-/// A wider kernel has less of it (2026-12-18, the deficit held − moving at 0.02 m/s by support,
-/// in r0: 2 → 2.89 N/m, 2.25 → 2.76, 2.5 → 1.16, 2.625 → 1.37, 2.75 → 0.70, 2.875 → 1.22,
-/// 3 → 1.97). Wang & Hu 2025 (arXiv 2507.18210) trace the excess dissipation of deep
-/// free-surface SPH to this residue; the reverse kernel gradient correction they test
-/// (Zhang, Adams & Hu 2024), tried here in the fluid–fluid term without particle relaxation,
-/// cut the deficit to 1.59 N/m where it corrected few particles and tripped the guard at
-/// 0.30–0.51 s where it corrected all of them.
+/// ½ρU²·b·C_d: 0.025 N/m for the block at 0.02 m/s (C_d ≈ 2.5), 0.2% of it. With eq. 5 as it
+/// stands it does not: 8.80 N/m moving against 11.51 held at the window's mean height
+/// (Archimedes 11.54), 24% less. That deficit is eq. 5's zeroth-order residue,
+/// 2 p_i Σ_j V_j ∇W_ij, which resists every change a moving body makes to the particle
+/// arrangement in proportion to the pressure: it was the same for μ = 0, 10⁻³ and 10⁻², for
+/// η = 0.0003 and 0.001, with or without side walls, halved with half gravity, and with no
+/// gravity a uniform 1400 Pa gave 2–4 N/m where 0 Pa gave 0.05–0.2. A wider kernel has less
+/// of it (2026-12-18, held − moving by support in r0: 2 → 2.89 N/m, 2.5 → 1.16, 2.75 → 0.70,
+/// 3 → 1.97). So the scene runs with `solver.gradient_correction`, which removes the residue
+/// (see `sim::pressure::gradient_correction`): measured 11.455 N/m moving against 11.493 held
+/// (at η = 0.001, 11.480 against 11.469, in 30 s instead of 16).
 #[test]
-#[ignore = "fails: the moving block feels 24% less than its buoyancy (8.80 against 11.51 N/m held); the symmetric pressure force's drag at low speed, open in issue 3"]
 fn slow_body_feels_its_buoyancy() {
-    let moving = block_force_while_moving(0.08, 0.02);
-    let held = block_force_while_moving(0.0893, 0.0);
+    // The two runs side by side, one thread each (one run does not keep two cores busy).
+    let (moving, held) = std::thread::scope(|s| {
+        let m = s.spawn(|| pool(1).install(|| block_force_while_moving(0.08, 0.02)));
+        let h = pool(1).install(|| block_force_while_moving(0.0893, 0.0));
+        (m.join().unwrap(), h)
+    });
     eprintln!("slow body: {moving:.3} N/m moving at 0.02 m/s, {held:.3} N/m held");
     assert!(
         (moving - held).abs() <= 0.02 * held,
         "moving {moving:.3} N/m, held {held:.3} N/m: a drag of {:.3} N/m where about 0.025 is physical",
         held - moving
     );
+    // Held, the corrected block still feels Archimedes' force, ρ0·g·V = 11.54 N/m.
+    assert!((held - 11.54).abs() <= 0.03 * 11.54, "held {held:.3} N/m");
 }
 
 /// A dynamic body lighter than the water it pushes aside, released fully submerged, feels a

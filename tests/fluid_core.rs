@@ -11,7 +11,11 @@ use fluid_node::sim::pressure::Method;
 use fluid_node::with_world;
 
 fn assert_hydrostatic(case: &str) {
-    let out = run_case(case, RunOptions::default(), 2).unwrap();
+    assert_hydrostatic_with(case, RunOptions::default());
+}
+
+fn assert_hydrostatic_with(case: &str, opts: RunOptions) {
+    let out = run_case(case, opts, 2).unwrap();
     eprintln!("{case}: {out:?}");
     let eta = 0.001;
     assert!(
@@ -38,6 +42,18 @@ fn hydrostatic_tank_2d() {
 #[test]
 fn hydrostatic_tank_3d() {
     assert_hydrostatic("hydrostatic3d");
+}
+
+/// The gradient-corrected pressure force (`solver.gradient_correction`, for slow bodies) holds
+/// the same hydrostatic tank to the same tolerances (measured 2026-12-18: bins 0.025, floor
+/// 0.20%, walls 1.5e-4, compression 0.00099).
+#[test]
+fn hydrostatic_tank_2d_with_gradient_correction() {
+    let opts = RunOptions {
+        overrides: vec![("solver.gradient_correction".into(), "true".into())],
+        ..Default::default()
+    };
+    assert_hydrostatic_with("hydrostatic2d", opts);
 }
 
 #[test]
@@ -410,4 +426,52 @@ fn taylor_green_2d_decays_at_the_viscous_rate() {
         (measured / analytic - 1.0).abs() <= 0.10,
         "KE decay rate {measured} 1/s against {analytic} 1/s"
     );
+}
+
+/// The gradient-corrected pair term, (p_i B_j + p_j B_i) ∇W_ij, is antisymmetric in i and j, so
+/// in a box with no walls the pressure forces on the fluid sum to zero even where the lattice is
+/// disordered (here by the shear layers between eight streams): a correction of the
+/// non-conservative form (p_j − p_i) B_i ∇W_ij would leave a net force.
+#[test]
+fn gradient_corrected_pressure_force_conserves_momentum() {
+    let yaml = "dim: 2
+fluid: {spacing: 0.01}
+solver: {eta: 0.001, min_iterations: 2, background_pressure: 500, gradient_correction: true}
+time: {dt: 0.001, duration: 1}
+gravity: [0, 0, 0]
+tank: {min: [0, 0], max: [0.4, 0.4], periodic: [x, z]}
+fluid_blocks:
+  - {min: [0, 0], max: [0.4, 0.05], velocity: [0.5, 0]}
+  - {min: [0, 0.05], max: [0.4, 0.1], velocity: [-0.5, 0]}
+  - {min: [0, 0.1], max: [0.4, 0.15], velocity: [0.5, 0]}
+  - {min: [0, 0.15], max: [0.4, 0.2], velocity: [-0.5, 0]}
+  - {min: [0, 0.2], max: [0.4, 0.25], velocity: [0.5, 0]}
+  - {min: [0, 0.25], max: [0.4, 0.3], velocity: [-0.5, 0]}
+  - {min: [0, 0.3], max: [0.4, 0.35], velocity: [0.5, 0]}
+  - {min: [0, 0.35], max: [0.4, 0.4], velocity: [-0.5, 0]}
+";
+    let scene = fluid_node::scene::Scene::from_yaml(yaml, "shear.yaml", &[]).unwrap();
+    let fluid_node::scene::AnyWorld::D2(mut w) = build(&scene, "shear.yaml").unwrap() else {
+        unreachable!()
+    };
+    assert!(w.walls.is_empty());
+    pool(2).install(|| {
+        for step in 0..200 {
+            w.step().unwrap();
+            if step % 50 != 49 {
+                continue;
+            }
+            let (mut net, mut scale) = ([0.0f64; 2], 0.0f64);
+            for a in &w.fluid.pressure_accel {
+                for k in 0..2 {
+                    net[k] += a[k] as f64;
+                }
+                scale += a.norm() as f64;
+            }
+            let net = (net[0] * net[0] + net[1] * net[1]).sqrt();
+            eprintln!("step {step}: |Σ a| {net:.3e} of Σ|a| {scale:.3e}");
+            assert!(scale > 0.0);
+            assert!(net <= 1e-4 * scale, "step {step}: net {net:e} of {scale:e}");
+        }
+    });
 }

@@ -137,6 +137,7 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         settle_damping: scene.settle.damping as Real,
         wall_forces: scene.tank.forces,
         background_pressure: scene.solver.background_pressure as Real,
+        gradient_correction: scene.solver.gradient_correction,
         drive: scene.drive.as_ref().map(|d| FlowDrive {
             velocity: vect::<D>(scene, &d.velocity),
             time_constant: d.time_constant as Real,

@@ -162,6 +162,12 @@ pub struct SolverSection {
     /// lets a wake's low pressure pull instead of opening voids.
     #[serde(default)]
     pub background_pressure: f64,
+    /// The pressure force with the reverse kernel gradient correction and its particle
+    /// relaxation (default off: eq. 5 as it stands). For bodies moving slowly under a
+    /// pressure head, which eq. 5's zeroth-order residue drags (see
+    /// `sim::pressure::gradient_correction`).
+    #[serde(default)]
+    pub gradient_correction: bool,
 }
 
 impl Default for SolverSection {
@@ -174,6 +180,7 @@ impl Default for SolverSection {
             warm_start: 0.0,
             speed_of_sound: None,
             background_pressure: 0.0,
+            gradient_correction: false,
         }
     }
 }

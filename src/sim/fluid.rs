@@ -4,6 +4,7 @@
 
 use super::boundary::{Boundary, WallPressureTerms};
 use super::neighbours::{NeighbourLists, PairValues};
+use super::pressure::gradient_correction::Mat;
 use super::{domain::Domain, kernel::CubicSpline, Real, Vect};
 use rayon::prelude::*;
 
@@ -86,6 +87,9 @@ pub struct Neighbourhood<'a, const D: usize> {
     pub walls: &'a Boundary<D>,
     /// The wall pressure's weights at the step's positions.
     pub wall_p: &'a WallPressureTerms,
+    /// Per fluid particle, the kernel gradient correction B_i of the pressure force; empty:
+    /// eq. 5 as it stands (see `pressure::gradient_correction`).
+    pub correction: &'a [Mat<D>],
 }
 
 /// Summation density at positions `x` (current or predicted) into `out`, against the walls

@@ -9,6 +9,7 @@ use super::fluid::{Fluid, Neighbourhood};
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
 use super::neighbours::{NeighbourLists, PairValues};
+use super::pressure::gradient_correction::{correction_matrices, relaxation_shifts, Mat};
 use super::pressure::pcisph::{lattice_w_sum, Movable, Pcisph, PcisphParams, SolveReport};
 use super::pressure::rigid_coupling::RigidMover;
 use super::pressure::{wcsph, Method};
@@ -56,6 +57,9 @@ pub struct WorldParams<const D: usize> {
     /// free surface has no pressure datum; with pressure clamped at 0 its low-pressure regions
     /// (a wake) would open voids instead of pulling. See `pressure`.
     pub background_pressure: Real,
+    /// The pressure force with the reverse kernel gradient correction (see
+    /// `pressure::gradient_correction`); off: eq. 5 as it stands.
+    pub gradient_correction: bool,
     /// A relaxation zone holding a periodic stream at a set velocity; None: no pass.
     pub drive: Option<FlowDrive<D>>,
 }
@@ -119,6 +123,12 @@ pub struct World<const D: usize> {
     /// while reading the walls).
     wall_pressure: Vec<Real>,
     wall_p_terms: WallPressureTerms,
+    /// B_i of the corrected pressure force; empty when the scene does not use it.
+    grad_correction: Vec<Mat<D>>,
+    /// Whether B_i is the full correction (the particle is relaxed).
+    grad_full: Vec<bool>,
+    /// The step's relaxation shifts (see `pressure::gradient_correction`).
+    shifts: Vec<Vect<D>>,
     /// Boundary positions at the end of the step, `x_b + v_b Δt`, where PCISPH's predicted
     /// fluid positions meet the walls (shape-matched particles: `movable`); empty while no body
     /// moves.
@@ -215,6 +225,9 @@ impl<const D: usize> World<D> {
             bf: NeighbourLists::default(),
             wall_pressure: Vec::new(),
             wall_p_terms: WallPressureTerms::default(),
+            grad_correction: Vec::new(),
+            grad_full: Vec::new(),
+            shifts: Vec::new(),
             walls_x_pred: Vec::new(),
             wall_density: Vec::new(),
             movable: Vec::new(),
@@ -440,7 +453,8 @@ impl<const D: usize> World<D> {
 
         // 1. Fluid: density, non-pressure forces, pressure solve.
         let t0 = Instant::now();
-        let nb = Neighbourhood {
+        let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
+        let mut nb = Neighbourhood {
             kernel: &self.kernel,
             domain: &self.domain,
             ff: &self.ff,
@@ -450,8 +464,16 @@ impl<const D: usize> World<D> {
             fb_grad: &self.fb_grad,
             walls: &self.walls,
             wall_p: &self.wall_p_terms,
+            correction: &[],
         };
-        let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
+        if self.params.gradient_correction {
+            let (b, full) = (&mut self.grad_correction, &mut self.grad_full);
+            correction_matrices(&nb, &self.fluid.x, (mass, rho0), b, full);
+            let r0 = self.params.spacing;
+            let corr = (&self.grad_correction[..], &self.grad_full[..]);
+            relaxation_shifts(&nb, &self.fluid.x, corr, (mass, rho0, r0), &mut self.shifts);
+            nb.correction = &self.grad_correction;
+        }
         let n = self.fluid.len();
         st.density_error_avg =
             (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
@@ -493,6 +515,11 @@ impl<const D: usize> World<D> {
                 &mut self.walls_x_pred,
                 &self.movable,
                 &self.rigid_movers,
+                if self.params.gradient_correction {
+                    &self.shifts
+                } else {
+                    &[]
+                },
             ),
             Method::Wcsph => {
                 wcsph::solve(
@@ -594,6 +621,12 @@ impl<const D: usize> World<D> {
         };
         let f = &mut self.fluid;
         let domain = &self.domain;
+        if self.params.gradient_correction {
+            // The relaxation, as the pressure solve predicted it.
+            f.x.par_iter_mut()
+                .zip(self.shifts.par_iter())
+                .for_each(|(x, s)| *x += s);
+        }
         match &mut self.turbulence {
             None => {
                 f.v.par_iter_mut()

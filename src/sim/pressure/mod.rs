@@ -1,6 +1,7 @@
 //! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice) and WCSPH (Becker &
 //! Teschner 2007, the baseline of the stability study), sharing the pressure force.
 
+pub mod gradient_correction;
 pub mod pcisph;
 pub mod rigid_coupling;
 pub mod wcsph;
@@ -42,6 +43,10 @@ impl Method {
 /// draining 15–20% slow. Mirroring p_b = p_i into both halves fixes those but ties each
 /// particle to its own pressure twice over, and a settled tank shook itself apart at Δt = 2 ms.
 ///
+/// With `nb.correction` (scene `solver.gradient_correction`) the fluid pair term is RKGC's
+/// (p_i B_j + p_j B_i) ∇W_ij instead (see `gradient_correction`); the wall term stays as it is,
+/// so that the walls' and bodies' reaction is unchanged.
+///
 /// `packed` is scratch: positions and pressure side by side in one 16-byte record per particle,
 /// so that each pair reads one record and does its arithmetic in one 4-lane vector (measured on
 /// the dam break, alternating builds: the pressure solve 4.28 → 3.92 ms a step at 24k and
@@ -82,7 +87,17 @@ pub fn pressure_accelerations<const D: usize>(
             let xi = &x[i];
             let (js, fs) = (nb.ff.of(i), nb.ff.values_of(nb.ff_grad, i));
             let mut a = Vect::<D>::zeros();
-            if periodic {
+            if !nb.correction.is_empty() {
+                // RKGC: Σ_j f (p_i B_j + p_j B_i) d = p_i Σ_j f B_j d + B_i Σ_j f p_j d.
+                let (mut sb, mut sp) = (Vect::<D>::zeros(), Vect::<D>::zeros());
+                for (&j, &f) in js.iter().zip(fs) {
+                    let j = j as usize;
+                    let d = nb.domain.delta(xi, &x[j]) * f;
+                    sb += nb.correction[j] * d;
+                    sp += d * p[j];
+                }
+                a = sb * pi + nb.correction[i] * sp;
+            } else if periodic {
                 for (&j, &f) in js.iter().zip(fs) {
                     let j = j as usize;
                     a += nb.domain.delta(xi, &x[j]) * (f * (pi + p[j]));

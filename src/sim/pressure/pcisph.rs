@@ -94,12 +94,15 @@ impl<const D: usize> Pcisph<D> {
         walls_pred: &mut [Vect<D>],
         movable: &[Movable<D>],
         rigid: &[RigidMover<D>],
+        shifts: &[Vect<D>],
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
         self.rho_pred.resize(n, 0.0);
         let (mass, rho0) = (fluid.mass, fluid.rest_density);
         let delta = self.delta(mass, rho0, dt);
+        // `shifts` (empty: none) move the particles on top of their velocity over the step
+        // (the gradient correction's relaxation), so the prediction includes them.
         // Solenthaler & Pajarola start from p = 0. A warm start (a fraction of the last step's
         // pressure) saves the iterations that rebuild hydrostatic pressure from nothing, but a
         // full warm start carries the pressure modes that change no density from step to step,
@@ -147,6 +150,9 @@ impl<const D: usize> Pcisph<D> {
                     .for_each(|(i, xp)| {
                         let vp = v[i] + (a[i] + ap[i]) * dt;
                         let mut y = x[i] + vp * dt;
+                        if !shifts.is_empty() {
+                            y += shifts[i];
+                        }
                         // Predicted positions stay unwrapped: deltas use the minimum image.
                         if !y[0].is_finite() {
                             y = x[i];
