@@ -76,25 +76,13 @@ bodies:
     assert_archimedes(&out, "disc 2D");
 }
 
-/// Qiu, Liu & Han 2017, Sec. 3.3: block 49 × 24 mm, 800.52 kg/m³, released from the floor of a
-/// 150 mm tank with 52 mm of water (../shared/reference/floating_block_qiu_2017_experiment.csv).
-/// The block starts two particle spacings (2.4 mm) above the floor: with no fluid under it, no
-/// pressure can act on its underside and it would stay pressed to the floor (the experiment's
-/// block has a water film under it). The support is 2.75 r0, not the paper's 2 r0, and the
-/// pressure force has the gradient correction: eq. 5's zeroth-order residue drags a moving
-/// body in proportion to the pressure (see `slow_body_feels_its_buoyancy`), and both take
-/// some of that off here. Measured 2026-12-18 (2 threads): with 2 r0 and eq. 5 a
-/// one-particle film never lifts off, a two-particle film trips the guard while settling
-/// (t = 0.14 s) and a 3 r0 start peaks at 0.70 s; with 2.75 r0 and eq. 5 this start peaks at
-/// 0.607 s (mean 41.7 mm, period 0.383 s); with the correction as well, at 0.543 s (mean
-/// 41.8 mm, period 0.386 s), at 42.8 mm where the experiment reaches 51 mm. Released at 36 mm
-/// the block's heave is damped at about ζ = 0.55 with or without the correction, the
-/// experiment's at about 0.06 (36.4 → 48.8 mm about 43.2). Where that damping comes from is
-/// not measured; the correction leaves alone the particles whose support the free surface
-/// cuts, and here few fluid particles are far from the surface.
-#[test]
-#[ignore = "fails: first peak at 0.543 s against 0.37 s (mean 41.8 mm and period 0.386 s pass): the block's motion is damped at about ζ = 0.55 where the experiment's is at 0.06; open in issue 3"]
-fn floating_block_qiu_2017() {
+/// The floating block of Qiu, Liu & Han 2017, Sec. 3.3 (block 49 × 24 mm, 800.52 kg/m³, tank
+/// 150 mm wide with 52 mm of water), held at centre height `z0` while the water settles for
+/// 0.5 s, then free for `motion` s: the centre height against the time since release. The
+/// support is 2.75 r0, not the paper's 2 r0, and the pressure force has the gradient
+/// correction: eq. 5's zeroth-order residue drags a moving body in proportion to the pressure
+/// (see `slow_body_feels_its_buoyancy`), and both take some of that off here.
+fn floating_block(z0: f64, motion: f64) -> Vec<(f64, f64)> {
     let settle = 0.5;
     let yaml = format!(
         "dim: 2
@@ -107,12 +95,12 @@ settle: {{time: {settle}, damping: 5.0}}
 bodies:
   - name: block
     urdf: package://fluid_node/floating_block.urdf
-    pose: {{xyz: [0.075, 0, 0.0144]}}
+    pose: {{xyz: [0.075, 0, {z0}]}}
     kind: dynamic
     density: 800.52
     release_time: {settle}
 ",
-        settle + 1.5
+        settle + motion
     );
     let mut w = world_from("floating_block", &yaml, &[]);
     let AnyWorld::D2(w) = &mut w else {
@@ -125,13 +113,43 @@ bodies:
     );
     let mut series: Vec<(f64, f64)> = Vec::new();
     pool(2).install(|| {
-        while w.time() < settle + 1.5 {
+        while w.time() < settle + motion {
             w.step().unwrap();
             if w.time() >= settle {
                 series.push((w.time() - settle, w.bodies.list[0].com_world().z));
             }
         }
     });
+    series
+}
+
+/// Qiu et al. 2017's experiment (../shared/reference/floating_block_qiu_2017_experiment.csv):
+/// released from the floor, the block rises, overshoots and oscillates. The block starts two
+/// particle spacings (2.4 mm) above the floor: with no fluid under it, no pressure can act on
+/// its underside and it would stay pressed to the floor (the experiment's block has a water film
+/// under it). Measured 2026-12-18 (2 threads): first peak at 0.543 s at 42.8 mm (the
+/// experiment: 0.37 s, 51 mm), mean 41.8 mm, period 0.386 s; with 2 r0 and eq. 5 a
+/// one-particle film never lifts off, a two-particle film trips the guard while settling.
+///
+/// Why the first peak cannot pass in 2D: 2D potential flow of this scene
+/// (tests/reference/floating_block_potential_flow.py `rise`: inviscid, linear free surface,
+/// the block's geometry exact) released from rest at 14.4 mm is at 36.9 mm at 0.37 s, still
+/// under the surface and rising at 0.116 m/s, where the experiment's block is at its 51 mm peak.
+/// The squeeze flow under a 2D block near the floor gives it 7.5 kg/m of added mass at a 2.4 mm
+/// gap (8× its mass); from the experiment's own state at 0.138 s (16.5 mm, 0.1 m/s) the model
+/// follows the data within 11 ms up to 40 mm, so it is the lift-off that is faster than 2D
+/// hydrodynamics allows (a block of finite length sheds that added mass through its ends).
+/// This simulation is 10–14% behind the model (20, 30, 35 mm at 0.215, 0.35, 0.404 s against
+/// 0.194, 0.310, 0.354 s), most of it at lift-off: its acceleration at the 2.4 mm gap, where the
+/// film is two particles thick, is 0.215 m/s² against the model's 0.273, at 24 and 30 mm
+/// within 3–9% of it. Then it surfaces through a water layer (118 particles, 0.17 kg/m, on the
+/// block's top face when released at 36 mm; 73 at its peak) that drains slowly and damps the
+/// first overshoot; released above the surface the heave is lightly damped
+/// (`floating_block_heave_matches_2d_potential_flow`).
+#[test]
+#[ignore = "fails: first peak at 0.543 s against 0.37 ± 0.037 s (mean 41.8 mm and period 0.386 s pass); 2D potential flow is still at 36.9 mm and rising at 0.37 s, so no 2D model can pass it; open in issue 3"]
+fn floating_block_qiu_2017() {
+    let series = floating_block(0.0144, 1.5);
     let mean: f64 = {
         let v: Vec<f64> = series
             .iter()
@@ -157,6 +175,43 @@ bodies:
         ((t2 - t1) - 0.37).abs() <= 0.037,
         "period {:.3} s, data 0.37 s",
         t2 - t1
+    );
+}
+
+/// The same block released floating, 3.2 mm below its equilibrium (centre at 40 mm, top 2 mm
+/// above the water), against 2D potential flow of the tank
+/// (tests/reference/floating_block_potential_flow.py `heave`, linearised about the floating
+/// position): maxima at 0.194 and 0.587 s (period 0.393 s), undamped, as the tank's walls send
+/// every wave back. Period within 10% (the issue's tolerance for the experiment's period).
+/// Damping: the experiment's ratio is about ζ = 0.055 (its second trough to peak, 36.4 → 48.8
+/// mm after a swing of 14.8 mm); at most twice that, ζ ≤ 0.11, is a swing ratio over one
+/// period of at least exp(−2π·0.11) = 0.50. Measured 2026-12-18: maxima at 0.20 and 0.60 s
+/// (44.8 and 44.4 mm), minimum 40.6 mm, swing ratio 0.79 (ζ ≈ 0.04).
+#[test]
+fn floating_block_heave_matches_2d_potential_flow() {
+    let z0 = 0.040;
+    let series = floating_block(z0, 0.75);
+    let peaks = maxima(&series, 0.005);
+    let negated: Vec<(f64, f64)> = series.iter().map(|&(t, z)| (t, -z)).collect();
+    let troughs: Vec<(f64, f64)> = maxima(&negated, 0.005)
+        .into_iter()
+        .map(|(t, z)| (t, -z))
+        .collect();
+    eprintln!("floating block heave: maxima {peaks:?}, minima {troughs:?}");
+    assert!(peaks.len() >= 2, "no two maxima: {peaks:?}");
+    let period = peaks[1].0 - peaks[0].0;
+    assert!(
+        (period - 0.393).abs() <= 0.1 * 0.393,
+        "period {period:.3} s, 2D potential flow 0.393 s"
+    );
+    let trough = troughs
+        .iter()
+        .find(|t| t.0 > peaks[0].0 && t.0 < peaks[1].0)
+        .unwrap_or_else(|| panic!("no minimum between the maxima: {troughs:?}"));
+    let ratio = (peaks[1].1 - trough.1) / (peaks[0].1 - z0);
+    assert!(
+        ratio >= 0.5,
+        "swing ratio over one period {ratio:.3}: damping ratio above 0.11"
     );
 }
 
