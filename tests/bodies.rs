@@ -147,7 +147,7 @@ bodies:
 /// first overshoot; released above the surface the heave is lightly damped
 /// (`floating_block_heave_matches_2d_potential_flow`).
 #[test]
-#[ignore = "fails: first peak at 0.543 s against 0.37 ± 0.037 s (mean 41.8 mm and period 0.386 s pass); 2D potential flow is still at 36.9 mm and rising at 0.37 s, so no 2D model can pass it; open in issue 3"]
+#[ignore = "fails: first peak at 0.543 s against 0.37 ± 0.037 s (mean 41.8 mm and period 0.386 s pass); 2D potential flow is still at 36.9 mm and rising at 0.37 s, so no 2D model can pass it; issue 3 is blocked on it"]
 fn floating_block_qiu_2017() {
     let series = floating_block(0.0144, 1.5);
     let mean: f64 = {
