@@ -417,7 +417,7 @@ fn taylor_green_decay(eta: f64) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "measured 2.2x the viscous decay rate (1.73 against 0.79 1/s at eta 0.02); at eta 0.001 the guard trips: a closed periodic box cannot relieve the kernel-sum density of a sheared lattice, so PCISPH cannot converge"]
+#[ignore = "measured 2.3x the viscous decay rate (1.78 against 0.79 1/s at eta 0.02; 1.41, 1.8x, at eta 0.001, 2026-12-18); with gradient_correction 1.39 at eta 0.02 and a guard trip at 0.001"]
 fn taylor_green_2d_decays_at_the_viscous_rate() {
     // Tolerance from ../shared/reference/README.md (decay rate within 5-10% for PCISPH with
     // Morris viscosity at 50-100 particles per L).
