@@ -84,6 +84,9 @@ pub struct Neighbourhood<'a, const D: usize> {
     /// `fb`: ∇W_ij = (x_i − x_j)·F_ij (see `NeighbourLists::kernel_factors`).
     pub ff_grad: &'a PairValues<Real>,
     pub fb_grad: &'a PairValues<Real>,
+    /// W(r_ij) per fluid pair, laid out like `ff`, where the step stored them (XSPH on);
+    /// empty otherwise.
+    pub ff_w: &'a PairValues<Real>,
     pub walls: &'a Boundary<D>,
     /// The wall pressure's weights at the step's positions.
     pub wall_p: &'a WallPressureTerms,

@@ -101,6 +101,41 @@ impl<const D: usize> CubicSpline<D> {
         lanes.iter().sum()
     }
 
+    /// `sum_w`, also storing each W(r_j) in `w` (as long as `r2`), for a later pass over the
+    /// same pairs (XSPH). The sum is `sum_w`'s to the bit: same values, same lane order.
+    #[inline(always)]
+    pub fn sum_w_store(&self, r2: &[Real], c: Option<&[Real]>, w: &mut [Real]) -> Real {
+        const L: usize = 8;
+        for (o, &v) in w.iter_mut().zip(r2) {
+            *o = self.w_of_r2(v);
+        }
+        let mut lanes = [0.0 as Real; L];
+        let mut chunks = w.chunks_exact(L);
+        match c {
+            None => {
+                for ch in &mut chunks {
+                    for (s, &v) in lanes.iter_mut().zip(ch) {
+                        *s += v;
+                    }
+                }
+            }
+            Some(c) => {
+                let mut cc = c.chunks_exact(L);
+                for (ch, cw) in (&mut chunks).zip(&mut cc) {
+                    for ((s, &v), &k) in lanes.iter_mut().zip(ch).zip(cw) {
+                        *s += k * v;
+                    }
+                }
+            }
+        }
+        let rest = chunks.remainder();
+        let off = w.len() - rest.len();
+        for (k, &v) in rest.iter().enumerate() {
+            lanes[k] += c.map_or(1.0, |c| c[off + k]) * v;
+        }
+        lanes.iter().sum()
+    }
+
     /// W(0): the self contribution to a density sum.
     #[inline(always)]
     pub fn w_zero(&self) -> Real {
@@ -346,7 +381,7 @@ mod tests {
 
     /// The batched, branch-free forms agree with the per-pair ones: across r = 0, both pieces,
     /// the joint at h/2 and past h; and `sum_w` over batches of every length sums what a
-    /// plain loop sums.
+    /// plain loop sums (and `sum_w_store` what `sum_w` sums).
     #[test]
     fn branch_free_forms_match_the_branched_ones() {
         fn check<const D: usize>() {
@@ -377,6 +412,15 @@ mod tests {
                 );
                 let got = k.sum_w(&r2[..n], Some(&c[..n])) as f64;
                 assert!((got - weighted).abs() <= 4.0 * tol, "n = {n}");
+                // The storing form sums to the bit what `sum_w` sums, and stores W itself.
+                let mut w = vec![0.0 as Real; n];
+                for cw in [None, Some(&c[..n])] {
+                    let stored = k.sum_w_store(&r2[..n], cw, &mut w);
+                    assert_eq!(stored.to_bits(), k.sum_w(&r2[..n], cw).to_bits(), "n = {n}");
+                    for (&wv, &v) in w.iter().zip(&r2[..n]) {
+                        assert_eq!(wv, k.w_of_r2(v));
+                    }
+                }
             }
         }
         check::<2>();

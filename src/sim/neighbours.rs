@@ -32,7 +32,8 @@ impl NeighbourLists {
         h: Real,
     ) {
         let none = None::<KernelSums<'_, D>>;
-        self.build_inner::<D, false>(queries, grid, domain, h, &mut PairValues::default(), none);
+        let mut no_values = PairValues::default();
+        self.build_inner::<D, false>(queries, grid, domain, h, &mut no_values, none, None);
     }
 
     /// `build`, also giving each pair its kernel gradient factor F_ij = W'(r)/r in `factors`
@@ -46,6 +47,10 @@ impl NeighbourLists {
     /// once per PCISPH iteration, and rebuilding the difference from positions (which
     /// neighbours share in cache) halves what it reads (measured, 98k dam break: the pressure
     /// force pass was bound by that stream).
+    ///
+    /// With `w_values`, each pair's W(r_ij) is stored too, laid out like the lists: for XSPH,
+    /// whose pass then reads one value per pair instead of gathering positions and evaluating
+    /// the kernel again.
     #[allow(clippy::too_many_arguments)]
     pub fn build_with_kernel<const D: usize>(
         &mut self,
@@ -56,11 +61,13 @@ impl NeighbourLists {
         weights: Option<&[Real]>,
         factors: &mut PairValues<Real>,
         sums: &mut [Real],
+        w_values: Option<&mut PairValues<Real>>,
     ) {
         let k = Some((kernel, weights, sums));
-        self.build_inner::<D, true>(queries, grid, domain, kernel.h(), factors, k);
+        self.build_inner::<D, true>(queries, grid, domain, kernel.h(), factors, k, w_values);
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn build_inner<const D: usize, const K: bool>(
         &mut self,
         queries: &[Vect<D>],
@@ -69,12 +76,17 @@ impl NeighbourLists {
         h: Real,
         r2: &mut PairValues<Real>,
         kernel: Option<KernelSums<'_, D>>,
+        w_values: Option<&mut PairValues<Real>>,
     ) {
         let n = queries.len();
         let nchunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(nchunks, Vec::new);
         // Without K these are empty vectors that are never filled (no allocation).
         r2.chunks.resize_with(nchunks, Vec::new);
+        let store_w = K && w_values.is_some();
+        let mut no_w = PairValues::default();
+        let w_values = w_values.unwrap_or(&mut no_w);
+        w_values.chunks.resize_with(nchunks, Vec::new);
         let (kernel, weights, mut sums) = match kernel {
             Some((k, w, s)) => (Some(k), w, s),
             None => (None, None, &mut [][..]),
@@ -93,12 +105,14 @@ impl NeighbourLists {
             .zip(self.ranges.par_chunks_mut(CHUNK))
             .zip(r2.chunks.par_iter_mut())
             .zip(sums.par_chunks_mut(CHUNK))
+            .zip(w_values.chunks.par_iter_mut())
             .enumerate()
             .for_each_init(
                 CandidateBuffer::<D>::default,
-                |cand, (c, (((buf, ranges), dist), sums))| {
+                |cand, (c, ((((buf, ranges), dist), sums), wbuf))| {
                     buf.clear();
                     dist.clear();
+                    wbuf.clear();
                     let mut dist = K.then_some(dist);
                     let mut cached = usize::MAX;
                     for (k, range) in ranges.iter_mut().enumerate() {
@@ -123,7 +137,13 @@ impl NeighbourLists {
                         *range = (start, buf.len() as u32);
                         if let (Some(d), Some(kern)) = (dist.as_deref_mut(), kernel) {
                             let s = start as usize;
-                            sums[k] = kernel_pass(kern, &mut d[s..], &buf[s..], weights);
+                            let w_out = if store_w {
+                                wbuf.resize(buf.len(), 0.0);
+                                Some(&mut wbuf[s..])
+                            } else {
+                                None
+                            };
+                            sums[k] = kernel_pass(kern, &mut d[s..], &buf[s..], weights, w_out);
                         }
                     }
                 },
@@ -240,25 +260,30 @@ impl NeighbourLists {
 }
 
 /// Over one query's pairs: Σ_j c_j W(r_ij) (c_j = `weights[j]`, or 1), and each r² replaced by
-/// W'(r)/r, in batches whose loops vectorise.
+/// W'(r)/r, in batches whose loops vectorise; with `w_out`, each W(r_ij) stored there too.
 #[inline(always)]
 fn kernel_pass<const D: usize>(
     kernel: &CubicSpline<D>,
     r2: &mut [Real],
     idx: &[u32],
     weights: Option<&[Real]>,
+    mut w_out: Option<&mut [Real]>,
 ) -> Real {
     const B: usize = 64;
     let mut cw = [1.0 as Real; B];
     let mut total = 0.0;
-    for (r2, js) in r2.chunks_mut(B).zip(idx.chunks(B)) {
+    for (q, (r2, js)) in r2.chunks_mut(B).zip(idx.chunks(B)).enumerate() {
         let m = js.len();
         if let Some(wt) = weights {
             for (c, &j) in cw.iter_mut().zip(js) {
                 *c = wt[j as usize];
             }
         }
-        total += kernel.sum_w(r2, weights.map(|_| &cw[..m]));
+        let c = weights.map(|_| &cw[..m]);
+        total += match w_out.as_deref_mut() {
+            Some(w) => kernel.sum_w_store(r2, c, &mut w[q * B..q * B + m]),
+            None => kernel.sum_w(r2, c),
+        };
         for v in r2.iter_mut() {
             *v = kernel.dw_over_r_of_r2(*v);
         }
@@ -356,6 +381,13 @@ pub struct PairValues<T> {
     chunks: Vec<Vec<T>>,
 }
 
+impl<T> PairValues<T> {
+    /// Nothing stored (never filled, or filled for no particle).
+    pub fn is_empty(&self) -> bool {
+        self.chunks.is_empty()
+    }
+}
+
 impl<T> Default for PairValues<T> {
     fn default() -> Self {
         Self { chunks: Vec::new() }
@@ -426,15 +458,47 @@ mod tests {
         let mut nl = NeighbourLists::default();
         let mut f = PairValues::default();
         let mut sums = vec![Real::NAN; q.len()];
-        nl.build_with_kernel(&q, &g, &dom, &k, Some(&wt), &mut f, &mut sums);
+        let mut wv = PairValues::default();
+        nl.build_with_kernel(
+            &q,
+            &g,
+            &dom,
+            &k,
+            Some(&wt),
+            &mut f,
+            &mut sums,
+            Some(&mut wv),
+        );
+        // Storing the W values changes no factor and no sum.
+        let (mut f_plain, mut sums_plain) = (PairValues::default(), vec![Real::NAN; q.len()]);
+        let mut nl_plain = NeighbourLists::default();
+        nl_plain.build_with_kernel(
+            &q,
+            &g,
+            &dom,
+            &k,
+            Some(&wt),
+            &mut f_plain,
+            &mut sums_plain,
+            None,
+        );
         let mut plain = NeighbourLists::default();
         plain.build(&q, &g, &dom, h);
         let mut skipped = 0;
         for (i, p) in q.iter().enumerate() {
             assert_eq!(nl.of(i), plain.of(i), "query {i}: same lists");
             let mut direct = 0.0;
-            for (&j, &fv) in nl.of(i).iter().zip(nl.values_of(&f, i)) {
+            assert_eq!(sums[i].to_bits(), sums_plain[i].to_bits(), "query {i}");
+            assert_eq!(nl.values_of(&f, i), nl_plain.values_of(&f_plain, i));
+            let ws = nl.values_of(&wv, i);
+            assert_eq!(ws.len(), nl.of(i).len());
+            for ((&j, &fv), &w) in nl.of(i).iter().zip(nl.values_of(&f, i)).zip(ws) {
                 let r = dom.delta(p, &t[j as usize]).norm();
+                assert!(
+                    (w - k.w(r)).abs() <= 1e-5 * k.w_zero(),
+                    "W {w} vs {}",
+                    k.w(r)
+                );
                 direct += wt[j as usize] * k.w(r);
                 let want = k.dw_over_r(r);
                 assert!(

@@ -29,7 +29,7 @@ pub fn coupling_terms<const D: usize>(
     }
 }
 
-/// a_i = g + viscous + XSPH, into `out`.
+/// a_i = g + viscous + XSPH, into `out`. `packed` is scratch (see `xsph_alone`).
 #[allow(clippy::too_many_arguments)]
 pub fn non_pressure_accelerations<const D: usize>(
     nb: &Neighbourhood<D>,
@@ -40,6 +40,7 @@ pub fn non_pressure_accelerations<const D: usize>(
     rho0: Real,
     gravity: Vect<D>,
     t: &CouplingTerms,
+    packed: &mut Vec<[Real; 4]>,
     out: &mut [Vect<D>],
 ) {
     let k = nb.kernel;
@@ -49,6 +50,10 @@ pub fn non_pressure_accelerations<const D: usize>(
     let with_xsph = t.xsph_over_dt > 0.0;
     if !with_visc && !with_xsph {
         out.par_iter_mut().for_each(|a| *a = gravity);
+        return;
+    }
+    if !with_visc && !nb.ff_w.is_empty() {
+        xsph_alone(nb, v, density, mass, gravity, t.xsph_over_dt, packed, out);
         return;
     }
     const B: usize = 64;
@@ -106,4 +111,166 @@ pub fn non_pressure_accelerations<const D: usize>(
             }
             *ai = gravity + visc * (t.visc / rho_i) + xsph * t.xsph_over_dt;
         });
+}
+
+/// Gravity and XSPH with no viscosity (the benchmark dam break's setup), from the kernel values
+/// the neighbour search stored (`Neighbourhood::ff_w`):
+/// Σ_j V_j (u_j − u_i) W_ij = Σ_j W_ij (V_j u_j) − u_i Σ_j W_ij V_j, so each pair reads one
+/// 16-byte record (V_j u_j, V_j) and one W, and does one 4-lane multiply-add; no positions, no
+/// kernel (measured, 98k dam break: 12.3 ms a step for the general pass).
+#[allow(clippy::too_many_arguments)]
+fn xsph_alone<const D: usize>(
+    nb: &Neighbourhood<D>,
+    v: &[Vect<D>],
+    density: &[Real],
+    mass: Real,
+    gravity: Vect<D>,
+    xsph_over_dt: Real,
+    packed: &mut Vec<[Real; 4]>,
+    out: &mut [Vect<D>],
+) {
+    packed.resize(v.len(), [0.0; 4]);
+    packed
+        .par_iter_mut()
+        .zip(v.par_iter().zip(density.par_iter()))
+        .with_min_len(4096)
+        .for_each(|(q, (u, &rho))| {
+            let vol = mass / rho;
+            *q = [0.0; 4];
+            for k in 0..D {
+                q[k] = vol * u[k];
+            }
+            q[3] = vol;
+        });
+    let packed = &packed[..];
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, ai)| {
+            let mut acc = [0.0 as Real; 4];
+            let (js, ws) = (nb.ff.of(i), nb.ff.values_of(nb.ff_w, i));
+            for (&j, &w) in js.iter().zip(ws) {
+                let q = &packed[j as usize];
+                for k in 0..4 {
+                    acc[k] += w * q[k];
+                }
+            }
+            let vi = &v[i];
+            *ai = gravity + Vect::<D>::from_fn(|k, _| acc[k] - vi[k] * acc[3]) * xsph_over_dt;
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::boundary::{Boundary, WallPressureTerms};
+    use crate::sim::domain::Domain;
+    use crate::sim::grid::Grid;
+    use crate::sim::kernel::CubicSpline;
+    use crate::sim::neighbours::{NeighbourLists, PairValues};
+
+    /// XSPH from the stored kernel values (`xsph_alone`) against the general pass, on a
+    /// jittered 3D lattice with random velocities and densities, one side periodic.
+    #[test]
+    fn xsph_from_stored_kernel_values_matches_the_general_pass() {
+        let (r0, h, rho0) = (0.05 as Real, 0.1 as Real, 1000.0 as Real);
+        let mass = rho0 * r0 * r0 * r0;
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 40) as Real / (1u64 << 24) as Real
+        };
+        let (mut x, mut v, mut rho) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..10 {
+            for j in 0..10 {
+                for l in 0..8 {
+                    let jit = Vect::<3>::from_fn(|_, _| rnd() - 0.5) * (0.4 * r0);
+                    x.push(Vect::<3>::new(i as Real, j as Real, l as Real) * r0 + jit);
+                    v.push(Vect::<3>::from_fn(|_, _| 2.0 * rnd() - 1.0));
+                    rho.push(rho0 * (0.95 + 0.1 * rnd()));
+                }
+            }
+        }
+        let dom = Domain::new(
+            Vect::<3>::repeat(-0.025),
+            Vect::<3>::new(0.475, 0.475, 0.6),
+            [true, false, false],
+        );
+        let k = CubicSpline::<3>::new(h);
+        let mut g = Grid::new(&dom, h, 0.0).unwrap();
+        g.rebuild(&x);
+        let (mut ff, mut ff_grad, mut ff_w, mut sums) = (
+            NeighbourLists::default(),
+            PairValues::default(),
+            PairValues::default(),
+            vec![0.0; x.len()],
+        );
+        let w = Some(&mut ff_w);
+        ff.build_with_kernel(&x, &g, &dom, &k, None, &mut ff_grad, &mut sums, w);
+        let mut gw = Grid::new(&dom, h, 0.0).unwrap();
+        gw.rebuild(&[]);
+        let (mut fb, mut fb_grad, mut bf) = (
+            NeighbourLists::default(),
+            PairValues::default(),
+            NeighbourLists::default(),
+        );
+        fb.build_with_kernel(&x, &gw, &dom, &k, Some(&[]), &mut fb_grad, &mut sums, None);
+        fb.transpose_into(0, &mut bf);
+        let (walls, wall_p, none) = (
+            Boundary::<3>::default(),
+            WallPressureTerms::default(),
+            PairValues::default(),
+        );
+        let mut nb = Neighbourhood {
+            kernel: &k,
+            domain: &dom,
+            ff: &ff,
+            fb: &fb,
+            bf: &bf,
+            ff_grad: &ff_grad,
+            fb_grad: &fb_grad,
+            ff_w: &none,
+            walls: &walls,
+            wall_p: &wall_p,
+            correction: &[],
+        };
+        let g3 = Vect::<3>::new(0.0, 0.0, -9.81);
+        let t = coupling_terms::<3>(0.0, 0.01, h, 0.001);
+        assert!(ff.pairs() > 20 * x.len(), "{} pairs", ff.pairs());
+        let (mut general, mut fast, mut scratch) = (vec![], vec![], vec![]);
+        general.resize(x.len(), Vect::<3>::zeros());
+        fast.resize(x.len(), Vect::<3>::zeros());
+        non_pressure_accelerations(
+            &nb,
+            &x,
+            &v,
+            &rho,
+            mass,
+            rho0,
+            g3,
+            &t,
+            &mut scratch,
+            &mut general,
+        );
+        nb.ff_w = &ff_w;
+        non_pressure_accelerations(
+            &nb,
+            &x,
+            &v,
+            &rho,
+            mass,
+            rho0,
+            g3,
+            &t,
+            &mut scratch,
+            &mut fast,
+        );
+        let scale = general.iter().map(|a| (a - g3).norm()).fold(0.0, Real::max);
+        assert!(scale > 1.0, "XSPH acceleration {scale}");
+        for (i, (a, b)) in general.iter().zip(&fast).enumerate() {
+            assert!((a - b).norm() <= 1e-4 * scale, "particle {i}: {a} vs {b}");
+        }
+    }
 }

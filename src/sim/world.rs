@@ -144,6 +144,11 @@ pub struct World<const D: usize> {
     /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
     ff_grad: PairValues<Real>,
     fb_grad: PairValues<Real>,
+    /// W of each fluid–fluid pair, stored only for XSPH without viscosity (whose pass reads
+    /// them; see `viscosity::xsph_alone`).
+    ff_w: PairValues<Real>,
+    /// Scratch of the non-pressure pass.
+    np_packed: Vec<[Real; 4]>,
     pcisph: Pcisph<D>,
     time: f64,
     steps: u64,
@@ -234,6 +239,8 @@ impl<const D: usize> World<D> {
             rigid_movers: Vec::new(),
             ff_grad: PairValues::default(),
             fb_grad: PairValues::default(),
+            ff_w: PairValues::default(),
+            np_packed: Vec::new(),
             time: 0.0,
             steps: 0,
             last_max_speed: 0.0,
@@ -433,12 +440,14 @@ impl<const D: usize> World<D> {
             self.wall_density.resize(n, 0.0);
             let rho = &mut self.fluid.density;
             let (ff, fb) = (&mut self.ff_grad, &mut self.fb_grad);
+            let xsph_alone = self.params.xsph > 0.0 && self.params.viscosity == 0.0;
+            let ff_w = xsph_alone.then_some(&mut self.ff_w);
             self.ff
-                .build_with_kernel(x, &self.fluid_grid, dom, k, None, ff, rho);
+                .build_with_kernel(x, &self.fluid_grid, dom, k, None, ff, rho, ff_w);
             let psi = Some(&self.walls.psi[..]);
             let rho_b = &mut self.wall_density;
             self.fb
-                .build_with_kernel(x, &self.wall_grid, dom, k, psi, fb, rho_b);
+                .build_with_kernel(x, &self.wall_grid, dom, k, psi, fb, rho_b, None);
             self.fb.transpose_into(self.walls.len(), &mut self.bf);
             let (g, rho0) = (&self.params.gravity, self.fluid.rest_density);
             self.wall_p_terms
@@ -462,6 +471,7 @@ impl<const D: usize> World<D> {
             bf: &self.bf,
             ff_grad: &self.ff_grad,
             fb_grad: &self.fb_grad,
+            ff_w: &self.ff_w,
             walls: &self.walls,
             wall_p: &self.wall_p_terms,
             correction: &[],
@@ -490,6 +500,7 @@ impl<const D: usize> World<D> {
             rho0,
             self.params.gravity,
             &terms,
+            &mut self.np_packed,
             &mut self.fluid.accel,
         );
         if let Some(drive) = &self.params.drive {

@@ -195,7 +195,7 @@ mod tests {
             PairValues::default(),
             vec![0.0; x.len()],
         );
-        ff.build_with_kernel(&x, &g, &dom, &k, None, &mut ff_grad, &mut sums);
+        ff.build_with_kernel(&x, &g, &dom, &k, None, &mut ff_grad, &mut sums, None);
         // No walls: boundary lists that are empty for every particle.
         let mut gw = Grid::new(&dom, h, 0.0).unwrap();
         gw.rebuild(&[]);
@@ -204,7 +204,7 @@ mod tests {
             PairValues::default(),
             NeighbourLists::default(),
         );
-        fb.build_with_kernel(&x, &gw, &dom, &k, Some(&[]), &mut fb_grad, &mut sums);
+        fb.build_with_kernel(&x, &gw, &dom, &k, Some(&[]), &mut fb_grad, &mut sums, None);
         fb.transpose_into(0, &mut bf);
         let walls = Boundary::<2>::default();
         let wall_p = WallPressureTerms::default();
@@ -216,6 +216,7 @@ mod tests {
             bf: &bf,
             ff_grad: &ff_grad,
             fb_grad: &fb_grad,
+            ff_w: &PairValues::default(),
             walls: &walls,
             wall_p: &wall_p,
             correction: &[],
