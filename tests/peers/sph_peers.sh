@@ -19,6 +19,9 @@
 #     SPH_PEERS_OUT=target/sph-peers         results.jsonl, peers.csv, logs, SPlisHSPlasH scenes
 #     OMP_WAIT_POLICY           passed through to SPlisHSPlasH when set (default: libgomp's own)
 #     PEERS_SKIP="salva"        leave out peers by name (fluidnode, sph_pcisph, sph_dfsph, salva)
+#     FLUIDNODE_ARGS=""         more fluid_bench arguments, e.g. "--set solver.warm_start=0"
+#                               (the published PCISPH start, p = 0; the scene starts from half
+#                               the last step's pressure)
 # Needs: python3 with venv, cargo, network to PyPI and crates.io on the first run, and the
 # system's libGLdispatch.so.0 (apt-get install libglvnd0 libgl1; installed here when missing and
 # apt-get can run). The pysplishsplash wheel bundles a libGLdispatch that clashes with the
@@ -33,6 +36,7 @@ SIZES=${SIZES:-"24000 98304"}
 VENV=${SPH_PEERS_VENV:-target/sph-peers-venv}
 OUT=${SPH_PEERS_OUT:-target/sph-peers}
 SKIP=${PEERS_SKIP:-}
+read -r -a EXTRA <<<"${FLUIDNODE_ARGS:-}"
 mkdir -p "$OUT"
 RESULTS=$OUT/results.jsonl
 LOG=$OUT/log.txt
@@ -107,7 +111,7 @@ for N in $SIZES; do
     fi
     first=0
     bench=(target/release/fluid_bench dambreak3d --particles "$N" --threads "$THREADS"
-        --steps "$STEPS" --warmup-steps "$WARM" --json)
+        --steps "$STEPS" --warmup-steps "$WARM" --json "${EXTRA[@]}")
     run_one fluidnode_pcisph "$N" "${bench[@]}"
     SPACING=$(tail -n 1 "$RESULTS" | "$PY" -c 'import json,sys; print(json.loads(sys.stdin.read())["spacing"])')
     for m in pcisph dfsph; do
@@ -125,7 +129,7 @@ done
 LOAD_END=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # --- the table --------------------------------------------------------------------------------
-MACHINE="$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores ($(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)), load average $LOAD_START at start, $LOAD_END at end, threads $THREADS, OMP_WAIT_POLICY ${OMP_WAIT_POLICY:-unset (libgomp default)}"
+MACHINE="$(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores ($(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)), load average $LOAD_START at start, $LOAD_END at end, threads $THREADS, OMP_WAIT_POLICY ${OMP_WAIT_POLICY:-unset (libgomp default)}${FLUIDNODE_ARGS:+, fluid_bench $FLUIDNODE_ARGS}"
 "$PY" - "$RESULTS" "$OUT/peers.csv" "$MACHINE" <<'EOF'
 import json, sys
 from collections import defaultdict
