@@ -73,67 +73,17 @@ impl<const D: usize> CubicSpline<D> {
     /// its branches, spent about 15% of a 3D dam-break step in `w`). `c` = None sums W alone.
     #[inline(always)]
     pub fn sum_w(&self, r2: &[Real], c: Option<&[Real]>) -> Real {
-        const L: usize = 8;
-        let mut lanes = [0.0 as Real; L];
-        let mut chunks = r2.chunks_exact(L);
-        match c {
-            None => {
-                for ch in &mut chunks {
-                    for (s, &v) in lanes.iter_mut().zip(ch) {
-                        *s += self.w_of_r2(v);
-                    }
-                }
-            }
-            Some(c) => {
-                let mut cc = c.chunks_exact(L);
-                for (ch, cw) in (&mut chunks).zip(&mut cc) {
-                    for ((s, &v), &w) in lanes.iter_mut().zip(ch).zip(cw) {
-                        *s += w * self.w_of_r2(v);
-                    }
-                }
-            }
-        }
-        let rest = chunks.remainder();
-        let off = r2.len() - rest.len();
-        for (k, &v) in rest.iter().enumerate() {
-            lanes[k] += c.map_or(1.0, |c| c[off + k]) * self.w_of_r2(v);
-        }
-        lanes.iter().sum()
+        lane_sum(r2, c, |v| self.w_of_r2(v))
     }
 
     /// `sum_w`, also storing each W(r_j) in `w` (as long as `r2`), for a later pass over the
     /// same pairs (XSPH). The sum is `sum_w`'s to the bit: same values, same lane order.
     #[inline(always)]
     pub fn sum_w_store(&self, r2: &[Real], c: Option<&[Real]>, w: &mut [Real]) -> Real {
-        const L: usize = 8;
         for (o, &v) in w.iter_mut().zip(r2) {
             *o = self.w_of_r2(v);
         }
-        let mut lanes = [0.0 as Real; L];
-        let mut chunks = w.chunks_exact(L);
-        match c {
-            None => {
-                for ch in &mut chunks {
-                    for (s, &v) in lanes.iter_mut().zip(ch) {
-                        *s += v;
-                    }
-                }
-            }
-            Some(c) => {
-                let mut cc = c.chunks_exact(L);
-                for (ch, cw) in (&mut chunks).zip(&mut cc) {
-                    for ((s, &v), &k) in lanes.iter_mut().zip(ch).zip(cw) {
-                        *s += k * v;
-                    }
-                }
-            }
-        }
-        let rest = chunks.remainder();
-        let off = w.len() - rest.len();
-        for (k, &v) in rest.iter().enumerate() {
-            lanes[k] += c.map_or(1.0, |c| c[off + k]) * v;
-        }
-        lanes.iter().sum()
+        lane_sum(w, c, |v| v)
     }
 
     /// W(0): the self contribution to a density sum.
@@ -228,6 +178,38 @@ impl<const D: usize> Gaussian<D> {
     pub fn w_untruncated(&self, r: Real) -> Real {
         self.norm * (-r * r * self.inv_two_sigma2).exp()
     }
+}
+
+/// Σ_j c_j f(v_j) (c_j = 1 without `c`), summed in 8 lanes, then the lanes in order: a loop
+/// that vectorises, and a result independent of how the caller batches (see `sum_w`).
+#[inline(always)]
+fn lane_sum(v: &[Real], c: Option<&[Real]>, f: impl Fn(Real) -> Real) -> Real {
+    const L: usize = 8;
+    let mut lanes = [0.0 as Real; L];
+    let mut chunks = v.chunks_exact(L);
+    match c {
+        None => {
+            for ch in &mut chunks {
+                for (s, &x) in lanes.iter_mut().zip(ch) {
+                    *s += f(x);
+                }
+            }
+        }
+        Some(c) => {
+            let mut cc = c.chunks_exact(L);
+            for (ch, cw) in (&mut chunks).zip(&mut cc) {
+                for ((s, &x), &w) in lanes.iter_mut().zip(ch).zip(cw) {
+                    *s += w * f(x);
+                }
+            }
+        }
+    }
+    let rest = chunks.remainder();
+    let off = v.len() - rest.len();
+    for (k, &x) in rest.iter().enumerate() {
+        lanes[k] += c.map_or(1.0, |c| c[off + k]) * f(x);
+    }
+    lanes.iter().sum()
 }
 
 #[cfg(test)]

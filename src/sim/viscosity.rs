@@ -239,34 +239,26 @@ mod tests {
         let g3 = Vect::<3>::new(0.0, 0.0, -9.81);
         let t = coupling_terms::<3>(0.0, 0.01, h, 0.001);
         assert!(ff.pairs() > 20 * x.len(), "{} pairs", ff.pairs());
-        let (mut general, mut fast, mut scratch) = (vec![], vec![], vec![]);
-        general.resize(x.len(), Vect::<3>::zeros());
-        fast.resize(x.len(), Vect::<3>::zeros());
-        non_pressure_accelerations(
-            &nb,
-            &x,
-            &v,
-            &rho,
-            mass,
-            rho0,
-            g3,
-            &t,
-            &mut scratch,
-            &mut general,
-        );
+        let mut scratch = vec![];
+        let mut run = |nb: &Neighbourhood<3>| {
+            let mut out = vec![Vect::<3>::zeros(); x.len()];
+            non_pressure_accelerations(
+                nb,
+                &x,
+                &v,
+                &rho,
+                mass,
+                rho0,
+                g3,
+                &t,
+                &mut scratch,
+                &mut out,
+            );
+            out
+        };
+        let general = run(&nb);
         nb.ff_w = &ff_w;
-        non_pressure_accelerations(
-            &nb,
-            &x,
-            &v,
-            &rho,
-            mass,
-            rho0,
-            g3,
-            &t,
-            &mut scratch,
-            &mut fast,
-        );
+        let fast = run(&nb);
         let scale = general.iter().map(|a| (a - g3).norm()).fold(0.0, Real::max);
         assert!(scale > 1.0, "XSPH acceleration {scale}");
         for (i, (a, b)) in general.iter().zip(&fast).enumerate() {
