@@ -14,6 +14,7 @@ mod node_services;
 mod paper_scenes;
 mod render;
 mod robot;
+mod state_hashes;
 mod sweep;
 mod turbulence;
 mod util;
