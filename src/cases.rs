@@ -523,7 +523,7 @@ fn body_figures<const D: usize>(
     t0: f64,
     out: &mut Map<String, Value>,
 ) {
-    use crate::sim::bodies::to_sim;
+    use crate::sim::axes::to_sim;
     let c = b.com_world();
     let d = c - c0;
     out.insert("body_particles".into(), json!(b.range.len()));

@@ -5,7 +5,7 @@
 use crate::util::{field, pool, set};
 use fluid_node::cases::{self, Case, Measure, RunOptions};
 use fluid_node::scene::{build, AnyWorld, Scene};
-use fluid_node::sim::bodies::to_sim;
+use fluid_node::sim::axes::to_sim;
 use fluid_node::sim::World;
 
 fn world_from(name: &str, yaml: &str, overrides: &[(String, String)]) -> AnyWorld {

@@ -1,6 +1,7 @@
 //! Measurements on bodies: settled buoyancy against Archimedes, and leaks through a thin plate.
 
-use crate::sim::bodies::{from_sim, Body};
+use crate::sim::axes::from_sim;
+use crate::sim::bodies::Body;
 use crate::sim::World;
 use nalgebra::Vector3;
 

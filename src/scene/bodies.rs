@@ -4,6 +4,7 @@
 
 use super::config::{LinkKind, Scene, SceneError};
 use crate::robot::{ros_name, LoadOptions, Robot};
+use crate::sim::axes::{from_sim, space_axes};
 use crate::sim::bodies::{Bodies, Body, BodyKind, ContactParams, Deformable, Drive};
 use crate::sim::domain::Domain;
 use crate::sim::geometry::Part;
@@ -455,7 +456,7 @@ pub fn thin_film<const D: usize>(
     r0: f64,
     fluid: &[Vect<D>],
 ) -> Option<String> {
-    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let axes = space_axes::<D>();
     let points = b.particle_positions();
     let bound = |a: usize| {
         points
@@ -479,7 +480,7 @@ pub fn thin_film<const D: usize>(
             // A body resting on the face (no film) is fine, and so is one with no water there.
             let wet = || {
                 fluid.iter().any(|x| {
-                    let p = crate::sim::bodies::from_sim::<D>(x);
+                    let p = from_sim::<D>(x);
                     let beyond = if below { p[a] < low } else { p[a] > high };
                     beyond
                         && axes
@@ -509,7 +510,7 @@ pub fn thin_film<const D: usize>(
 
 /// Every particle of the body inside the tank (along axes with walls).
 fn check_inside<const D: usize>(b: &Body, domain: &Domain<D>, r0: f64) -> Result<(), String> {
-    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let axes = space_axes::<D>();
     for p in b.particle_positions() {
         for (k, &a) in axes.iter().enumerate() {
             if domain.periodic[k] {
@@ -574,7 +575,7 @@ pub fn clear_fluid<const D: usize>(
         false
     };
     fluid.retain(|x| {
-        let p = crate::sim::bodies::from_sim::<D>(x);
+        let p = from_sim::<D>(x);
         for (k, (inv, c, r)) in info.iter().enumerate() {
             let local = inv * Point3::from(p);
             if (local.coords - c).norm() > *r {

@@ -6,6 +6,7 @@ use super::config::{Scene, SceneError};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
 use crate::sim::drive::{DampingZone, FlowDrive};
+use crate::sim::lattice;
 use crate::sim::pressure::pcisph::PcisphParams;
 use crate::sim::turbulence::TurbulenceParams;
 use crate::sim::world::{World, WorldError, WorldParams};
@@ -72,19 +73,10 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
                 format!("{total} particles: too many for fluid.spacing {r0}"),
             ));
         }
-        let mut idx = [0usize; D];
-        'outer: loop {
+        for idx in lattice::indices([0; D], counts.map(|c| c as isize)) {
             fluid.push(Vect::<D>::from_fn(|k, _| {
                 bl[k] + (idx[k] as Real + 0.5) * r0
             }));
-            for k in 0..D {
-                idx[k] += 1;
-                if idx[k] < counts[k] {
-                    continue 'outer;
-                }
-                idx[k] = 0;
-            }
-            break;
         }
     }
 

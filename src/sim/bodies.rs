@@ -7,224 +7,16 @@
 //! Body state is 3D and f64 in both dimensions (a 2D scene lives in the x–z plane: positions
 //! (x, 0, z), rotations about y only); particles are converted to the simulation's `Vect<D>`.
 
+use super::axes::space_axes;
+pub use super::axes::{from_sim, to_sim};
+use super::body::point;
+pub use super::body::{Body, BodyKind, ContactParams, Deformable, Drive, Wrench};
 use super::boundary::Boundary;
 use super::domain::Domain;
-use super::pressure::pcisph::Movable;
+use super::pressure::deformable_coupling::Movable;
 use super::pressure::rigid_coupling::RigidMover;
-use super::shape_matching::{MsmParams, ShapeMatching};
 use super::{Real, Vect};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use std::ops::Range;
-use std::sync::Arc;
-
-/// How a body moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BodyKind {
-    /// Moved by its drive (joint positions, a commanded pose); a fixed body never moves.
-    Kinematic,
-    /// A free rigid body: fluid force, gravity, contact and an applied wrench.
-    Dynamic,
-    /// Shape matching (Müller et al. 2005) with the fluid force on each particle.
-    Deformable,
-}
-
-/// What moves a kinematic body (and holds the pinned particles of a deformable one).
-#[derive(Clone)]
-pub enum Drive {
-    Fixed,
-    /// Constant twist: linear velocity of the link origin and angular velocity, world frame.
-    Twist {
-        linear: Vector3<f64>,
-        angular: Vector3<f64>,
-    },
-    /// Link pose as a function of simulated time (joint trajectories through forward kinematics).
-    Trajectory(Arc<dyn Fn(f64) -> Isometry3<f64> + Send + Sync>),
-    /// A commanded pose, reached at the end of the next step.
-    Target(Isometry3<f64>),
-}
-
-impl std::fmt::Debug for Drive {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Drive::Fixed => write!(f, "Fixed"),
-            Drive::Twist { linear, angular } => write!(f, "Twist({linear:?}, {angular:?})"),
-            Drive::Trajectory(_) => write!(f, "Trajectory"),
-            Drive::Target(p) => write!(f, "Target({p:?})"),
-        }
-    }
-}
-
-/// Contact with the tank and other bodies: a spring–damper on boundary-particle overlap.
-#[derive(Clone, Copy, Debug)]
-pub struct ContactParams {
-    /// Coefficient of restitution in [0, 1].
-    pub restitution: f64,
-    /// Coulomb friction coefficient.
-    pub friction: f64,
-}
-
-impl Default for ContactParams {
-    fn default() -> Self {
-        Self {
-            restitution: 0.2,
-            friction: 0.3,
-        }
-    }
-}
-
-/// Force and torque on a body by the fluid. The torque is about the link frame's origin.
-/// `*_link` are the same vectors in the link frame's axes. 2D: per unit depth × depth_2d, the
-/// force in the x–z plane and the torque about y.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Wrench {
-    pub force: Vector3<f64>,
-    pub torque: Vector3<f64>,
-    pub force_link: Vector3<f64>,
-    pub torque_link: Vector3<f64>,
-}
-
-/// Shape-matching state of a deformable body, positions in the world frame.
-pub struct Deformable {
-    pub model: ShapeMatching,
-    pub params: MsmParams,
-    pub x: Vec<Vector3<f64>>,
-    pub u: Vec<Vector3<f64>>,
-    /// Mass of each particle, kg.
-    pub mass: Vec<f64>,
-}
-
-pub struct Body {
-    /// The link's ROS name.
-    pub name: String,
-    pub kind: BodyKind,
-    pub drive: Drive,
-    /// This body's particles in the boundary arrays.
-    pub range: Range<usize>,
-    /// Particle positions in the link frame.
-    pub local: Vec<Vector3<f64>>,
-    /// Link frame in the world (a deformable body: its best-fit rigid transform).
-    pub pose: Isometry3<f64>,
-    /// Velocity of the centre of mass and angular velocity, world frame.
-    pub velocity: Vector3<f64>,
-    pub angular_velocity: Vector3<f64>,
-    /// Mass, kg; centre of mass in the link frame; inertia about it in link axes, kg·m².
-    pub mass: f64,
-    pub com: Vector3<f64>,
-    pub inertia: Matrix3<f64>,
-    /// Geometric volume, m³ (2D: cross-section area × depth_2d).
-    pub volume: f64,
-    /// Bounding box of the geometry in the link frame, m.
-    pub aabb: (Vector3<f64>, Vector3<f64>),
-    /// Applied wrench (a thruster), world frame, torque about the centre of mass.
-    pub applied_force: Vector3<f64>,
-    pub applied_torque: Vector3<f64>,
-    /// A dynamic body is held where it is until this time, s (e.g. while the water settles).
-    pub hold_until: f64,
-    pub contact: ContactParams,
-    pub wrench: Wrench,
-    pub deformable: Option<Deformable>,
-    /// The pose the drive gives at the end of the current step (kinematic bodies).
-    next_pose: Isometry3<f64>,
-    /// Deformable bodies: the drive's own frame, which holds the pinned particles. Kept apart
-    /// from `pose` (the best fit of all particles): a fixed or twist drive stepped from the best
-    /// fit would let the pinned particles drift with the fluid's push on the body.
-    drive_pose: Isometry3<f64>,
-}
-
-impl Body {
-    /// A body at `pose` whose particles are `local` (link frame); `range` is set when the body is
-    /// added to a world.
-    pub fn new(
-        name: String,
-        kind: BodyKind,
-        local: Vec<Vector3<f64>>,
-        pose: Isometry3<f64>,
-    ) -> Self {
-        Self {
-            name,
-            kind,
-            drive: Drive::Fixed,
-            range: 0..0,
-            local,
-            pose,
-            velocity: Vector3::zeros(),
-            angular_velocity: Vector3::zeros(),
-            mass: 1.0,
-            com: Vector3::zeros(),
-            inertia: Matrix3::identity(),
-            volume: 0.0,
-            aabb: (Vector3::zeros(), Vector3::zeros()),
-            applied_force: Vector3::zeros(),
-            applied_torque: Vector3::zeros(),
-            hold_until: 0.0,
-            contact: ContactParams::default(),
-            wrench: Wrench::default(),
-            deformable: None,
-            next_pose: pose,
-            drive_pose: pose,
-        }
-    }
-
-    /// World positions of the particles (unwrapped).
-    pub fn particle_positions(&self) -> Vec<Vector3<f64>> {
-        match &self.deformable {
-            Some(d) => d.x.clone(),
-            None => self
-                .local
-                .iter()
-                .map(|p| self.pose * point(p))
-                .map(|p| p.coords)
-                .collect(),
-        }
-    }
-
-    /// Centre of mass in the world.
-    pub fn com_world(&self) -> Vector3<f64> {
-        (self.pose * point(&self.com)).coords
-    }
-
-    fn pose_at_end_of_step(&self, t: f64, dt: f64) -> Isometry3<f64> {
-        self.drive_from(&self.pose, t, dt)
-    }
-
-    /// The drive's pose at t + dt, stepped from `base` at t (fixed and twist drives).
-    fn drive_from(&self, base: &Isometry3<f64>, t: f64, dt: f64) -> Isometry3<f64> {
-        match &self.drive {
-            Drive::Fixed => *base,
-            Drive::Twist { linear, angular } => {
-                let rot = UnitQuaternion::from_scaled_axis(angular * dt);
-                Isometry3::from_parts(
-                    Translation3::from(base.translation.vector + linear * dt),
-                    rot * base.rotation,
-                )
-            }
-            Drive::Trajectory(f) => f(t + dt),
-            Drive::Target(p) => *p,
-        }
-    }
-}
-
-fn point(v: &Vector3<f64>) -> nalgebra::Point3<f64> {
-    nalgebra::Point3::from(*v)
-}
-
-/// A body-frame vector in simulation axes: (x, z) in 2D.
-pub fn to_sim<const D: usize>(p: &Vector3<f64>) -> Vect<D> {
-    if D == 2 {
-        Vect::<D>::from_fn(|k, _| if k == 0 { p.x as Real } else { p.z as Real })
-    } else {
-        Vect::<D>::from_fn(|k, _| p[k] as Real)
-    }
-}
-
-/// A simulation vector as (x, y, z) with y = 0 in 2D.
-pub fn from_sim<const D: usize>(v: &Vect<D>) -> Vector3<f64> {
-    if D == 2 {
-        Vector3::new(v[0] as f64, 0.0, v[1] as f64)
-    } else {
-        Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64)
-    }
-}
 
 /// Sub-steps of the rigid-body integration per fluid step: contact springs need about ten steps
 /// per period, and the period is set to ten fluid steps (see `contact_spring`).
@@ -607,7 +399,7 @@ fn contact_force<const D: usize>(
         }
         f += n * fn_ + ft;
     };
-    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let axes = space_axes::<D>();
     for (k_sim, &a) in axes.iter().enumerate() {
         if domain.periodic[k_sim] {
             continue;
@@ -712,7 +504,7 @@ fn in_contact<const D: usize>(
     obstacles: &[Vector3<f64>],
     r0: f64,
 ) -> bool {
-    let axes: Vec<usize> = if D == 2 { vec![0, 2] } else { vec![0, 1, 2] };
+    let axes = space_axes::<D>();
     for (k_sim, &a) in axes.iter().enumerate() {
         if domain.periodic[k_sim] {
             continue;

@@ -2,9 +2,10 @@
 //! Ψ_b = ρ0 / Σ_k W_bk correct for uneven sampling, and the forces the fluid puts on them.
 
 use super::domain::Domain;
-use super::fluid::{Fluid, Neighbourhood};
+use super::fluid::Fluid;
 use super::grid::Grid;
 use super::kernel::CubicSpline;
+use super::lattice;
 use super::neighbours::{NeighbourLists, PairValues};
 use super::reduce;
 use super::{Real, Vect};
@@ -60,12 +61,12 @@ impl<const D: usize> Boundary<D> {
             group_names: names,
             ..Default::default()
         };
-        let mut idx = [0usize; D];
-        'outer: loop {
+        let end: [isize; D] = std::array::from_fn(|k| axes[k].len() as isize);
+        for idx in lattice::indices([0; D], end) {
             let mut side = [0i8; D];
             let mut p = Vect::<D>::zeros();
             for k in 0..D {
-                let (c, s) = axes[k][idx[k]];
+                let (c, s) = axes[k][idx[k] as usize];
                 p[k] = c;
                 side[k] = s;
             }
@@ -81,14 +82,6 @@ impl<const D: usize> Boundary<D> {
                 b.x.push(p);
                 b.group.push(g);
             }
-            for k in 0..D {
-                idx[k] += 1;
-                if idx[k] < axes[k].len() {
-                    continue 'outer;
-                }
-                idx[k] = 0;
-            }
-            break;
         }
         let n = b.x.len();
         b.v = vec![Vect::zeros(); n];
@@ -176,25 +169,16 @@ impl<const D: usize> Boundary<D> {
 pub fn band_weight<const D: usize>(kernel: &CubicSpline<D>, r0: Real, layers: usize) -> Real {
     let h = kernel.h();
     let n = (h / r0).ceil() as i32 + 1;
-    // Lattice offsets within the support, tangential axes 1..D.
+    // Lattice offsets within the support, tangential axes 1..D (axis 0 held at one value).
     let mut tangential: Vec<Vect<D>> = Vec::new();
-    let mut idx = [-n; D];
-    'outer: loop {
+    let ni = n as isize;
+    let end: [isize; D] = std::array::from_fn(|k| if k == 0 { 1 - ni } else { ni + 1 });
+    for idx in lattice::indices([-ni; D], end) {
         let mut t = Vect::<D>::zeros();
         for k in 1..D {
             t[k] = idx[k] as Real * r0;
         }
-        if idx[0] == -n {
-            tangential.push(t);
-        }
-        for k in 1..D {
-            idx[k] += 1;
-            if idx[k] <= n {
-                continue 'outer;
-            }
-            idx[k] = -n;
-        }
-        break;
+        tangential.push(t);
     }
     let wall_x = |l: usize| -(l as Real + 0.5) * r0;
     // Ψ/ρ0 of each layer: 1/Σ over the wall lattice.
@@ -319,11 +303,6 @@ impl WallPressureTerms {
                 *pb = s.max(0.0);
             });
     }
-}
-
-/// Wall pressure from the fluid pressure `p` (see `WallPressureTerms`).
-pub fn wall_pressure<const D: usize>(nb: &Neighbourhood<D>, p: &[Real], out: &mut [Real]) {
-    nb.wall_p.extrapolate(nb.bf, p, out);
 }
 
 /// Force on each boundary particle by the fluid (the same terms as `pressure_accelerations` and

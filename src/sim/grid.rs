@@ -9,6 +9,7 @@
 //! adjacent cells" true (clamping never increases a distance in cells).
 
 use super::domain::Domain;
+use super::lattice;
 use super::{Real, Vect};
 use rayon::prelude::*;
 
@@ -235,11 +236,9 @@ impl<const D: usize> Grid<D> {
                 rem %= m.strides[k];
             }
             // Every cell within REACH_X along x and REACH along the others, wrapped or clipped.
-            let mut off = [0isize; D];
-            for (k, o) in off.iter_mut().enumerate() {
-                *o = -(if k == 0 { REACH_X } else { REACH } as isize);
-            }
-            'cells: loop {
+            let r: [isize; D] =
+                std::array::from_fn(|k| if k == 0 { REACH_X } else { REACH } as isize);
+            for off in lattice::indices(r.map(|r| -r), r.map(|r| r + 1)) {
                 let mut l = 0usize;
                 let mut inside = true;
                 for k in 0..D {
@@ -255,15 +254,6 @@ impl<const D: usize> Grid<D> {
                 if inside {
                     reach[l] = true;
                 }
-                for (k, o) in off.iter_mut().enumerate() {
-                    let r = if k == 0 { REACH_X } else { REACH } as isize;
-                    *o += 1;
-                    if *o <= r {
-                        continue 'cells;
-                    }
-                    *o = -r;
-                }
-                break;
             }
         }
         self.reach = reach;
@@ -291,20 +281,21 @@ impl<const D: usize> Grid<D> {
         let c = m.coords(x);
         let nx = m.dims[0];
         let r = REACH as isize;
-        let span = 2 * REACH + 1;
-        let mut off = [0usize; D];
+        let span = (2 * REACH + 1) as isize;
         let mut push = |s: usize, e: usize| {
             out.idx.extend_from_slice(&self.sorted[s..e]);
             for k in 0..D {
                 out.axis[k].extend_from_slice(&self.sorted_axis[k][s..e]);
             }
         };
-        'outer: loop {
+        // The rows: offsets 0..span on axes 1..D, axis 0 held at one value.
+        let end: [isize; D] = std::array::from_fn(|k| if k == 0 { 1 } else { span });
+        for off in lattice::indices([0; D], end) {
             let mut base = 0usize;
             let mut ok = true;
             for k in 1..D {
                 let n = m.dims[k] as isize;
-                let mut ck = c[k] as isize + off[k] as isize - r;
+                let mut ck = c[k] as isize + off[k] - r;
                 if ck < 0 || ck >= n {
                     if m.periodic[k] {
                         ck = ck.rem_euclid(n);
@@ -332,14 +323,6 @@ impl<const D: usize> Grid<D> {
                     }
                 }
             }
-            for k in 1..D {
-                off[k] += 1;
-                if off[k] < span {
-                    continue 'outer;
-                }
-                off[k] = 0;
-            }
-            break;
         }
     }
 

@@ -11,7 +11,7 @@
 //! 0.5 m/s tripped the guard in two steps). Bodies that jump are, with bodies overlapping fluid
 //! at the start, what makes particle fluids explode.
 
-use super::bodies::{Body, BodyKind, Drive};
+use super::body::{Body, BodyKind, Drive};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::BTreeMap;
 use std::sync::Arc;

@@ -11,7 +11,7 @@
 //! break's column up at the back wall by 10–20% (measured against Martin & Moyce).
 
 use super::boundary::CouplingTerms;
-use super::fluid::Neighbourhood;
+use super::neighbourhood::Neighbourhood;
 use super::{Real, Vect};
 use rayon::prelude::*;
 

@@ -5,18 +5,21 @@ use super::bodies::Bodies;
 use super::boundary::{band_weight, reaction_forces, Boundary, WallPressureTerms};
 use super::domain::Domain;
 use super::drive::FlowDrive;
-use super::fluid::{Fluid, Neighbourhood};
+use super::fluid::Fluid;
 use super::grid::{Grid, GridError};
 use super::kernel::CubicSpline;
+use super::neighbourhood::Neighbourhood;
 use super::neighbours::{NeighbourLists, PairValues};
-use super::pressure::gradient_correction::{correction_matrices, relaxation_shifts, Mat};
-use super::pressure::pcisph::{lattice_w_sum, Movable, Pcisph, PcisphParams, SolveReport};
+use super::pressure::deformable_coupling::Movable;
+use super::pressure::gradient_correction::{correction_matrices, relaxation_shifts};
+use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
 use super::pressure::rigid_coupling::RigidMover;
 use super::pressure::{wcsph, Method};
+use super::stats::StepStats;
 use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence, TurbulenceParams};
 use super::viscosity::{coupling_terms, non_pressure_accelerations};
-use super::{reduce, Real, Vect};
+use super::{reduce, Mat, Real, Vect};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -62,35 +65,6 @@ pub struct WorldParams<const D: usize> {
     pub gradient_correction: bool,
     /// A relaxation zone holding a periodic stream at a set velocity; None: no pass.
     pub drive: Option<FlowDrive<D>>,
-}
-
-/// What one step did.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct StepStats {
-    pub step: u64,
-    /// Time at the end of the step, s.
-    pub time: f64,
-    pub dt: Real,
-    pub iterations: usize,
-    /// PCISPH: mean compression of the last prediction.
-    pub predicted_error: Real,
-    pub hit_max_iterations: bool,
-    /// Mean compression at the start of the step, mean of max(ρ − ρ0, 0)/ρ0.
-    pub density_error_avg: Real,
-    /// Worst particle's (ρ − ρ0)/ρ0 at the start of the step.
-    pub density_error_max: Real,
-    pub max_speed: Real,
-    /// Wall time of the stages, ms.
-    pub neighbours_ms: f64,
-    pub forces_ms: f64,
-    pub pressure_ms: f64,
-    pub coupling_ms: f64,
-    pub integrate_ms: f64,
-    /// Turbulence stages (zero without turbulence), ms.
-    pub production_ms: f64,
-    pub biot_savart_ms: f64,
-    pub evolution_ms: f64,
-    pub dissipation_ms: f64,
 }
 
 /// Why a world cannot be built.

@@ -20,12 +20,9 @@
 //! Where a particle's support is cut by the free surface M_i is near singular: B blends to the
 //! identity (eq. 5 again) and the particle is not shifted, so the surface keeps the residue.
 
-use super::super::fluid::Neighbourhood;
-use super::super::{Real, Vect};
-use nalgebra::SMatrix;
+use super::super::neighbourhood::Neighbourhood;
+use super::super::{Mat, Real, Vect};
 use rayon::prelude::*;
-
-pub type Mat<const D: usize> = SMatrix<Real, D, D>;
 
 /// det M_i (about 1 in a full neighbourhood) at and above which B_i is M_i⁻¹; below, B blends
 /// linearly to the identity, reached at `DET_NONE`.

@@ -1,12 +1,13 @@
 //! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice) and WCSPH (Becker &
 //! Teschner 2007, the baseline of the stability study), sharing the pressure force.
 
+pub mod deformable_coupling;
 pub mod gradient_correction;
 pub mod pcisph;
 pub mod rigid_coupling;
 pub mod wcsph;
 
-use super::fluid::Neighbourhood;
+use super::neighbourhood::Neighbourhood;
 use super::{Real, Vect};
 use rayon::prelude::*;
 
@@ -122,4 +123,28 @@ pub fn pressure_accelerations<const D: usize>(
             }
             *ai = -(a * mass + ab) * inv_rho02;
         });
+}
+
+/// Wall pressure from the fluid pressure `p` (see `boundary::WallPressureTerms`).
+pub fn wall_pressure<const D: usize>(nb: &Neighbourhood<D>, p: &[Real], out: &mut [Real]) {
+    nb.wall_p.extrapolate(nb.bf, p, out);
+}
+
+/// Σ_i (p_i + p_b) ∇W_ib over boundary particle b's fluid neighbours: its pressure force is
+/// m Ψ_b / ρ0² times this.
+pub fn pressure_sum<const D: usize>(
+    nb: &Neighbourhood<D>,
+    x: &[Vect<D>],
+    p: &[Real],
+    p_wall: &[Real],
+    b: usize,
+) -> Vect<D> {
+    let xb = &nb.walls.x[b];
+    let mut f = Vect::<D>::zeros();
+    for &i in nb.bf.of(b) {
+        let i = i as usize;
+        let d = nb.domain.delta(&x[i], xb);
+        f += nb.kernel.grad(&d, d.norm()) * (p[i] + p_wall[b]);
+    }
+    f
 }

@@ -1,12 +1,15 @@
 //! PCISPH (Solenthaler & Pajarola 2009): predict positions with the current pressure force,
 //! measure the predicted density error, raise pressure by δ·ρ_err (eq. 7), repeat.
 
-use super::super::boundary::wall_pressure;
-use super::super::fluid::{compute_density, Fluid, Neighbourhood};
+use super::super::density::compute_density;
+use super::super::fluid::Fluid;
 use super::super::kernel::CubicSpline;
+use super::super::lattice;
+use super::super::neighbourhood::Neighbourhood;
 use super::super::{reduce, Real, Vect};
-use super::pressure_accelerations;
+use super::deformable_coupling::{move_with_pressure, Movable};
 use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};
+use super::{pressure_accelerations, wall_pressure};
 use rayon::prelude::*;
 
 /// Convergence settings.
@@ -34,18 +37,6 @@ pub struct Pcisph<const D: usize> {
     /// Pressure and its acceleration at the lowest error a long solve has reached (`KEEP_AFTER`).
     best_p: Vec<Real>,
     best_ap: Vec<Vect<D>>,
-}
-
-/// A boundary particle that PCISPH moves with its pressure: a shape-matched particle, whose
-/// motion over the step is its own (eq. 9) plus Δt² f/m with f the fluid's pressure force on it.
-#[derive(Clone, Copy, Debug)]
-pub struct Movable<const D: usize> {
-    /// Index in the boundary arrays.
-    pub index: u32,
-    /// 1/m in the simulation's units (2D: per unit depth), 1/kg.
-    pub inv_mass: Real,
-    /// Where the particle ends the step without the pressure force.
-    pub base: Vect<D>,
 }
 
 /// What one solve did.
@@ -245,45 +236,6 @@ impl<const D: usize> Pcisph<D> {
     }
 }
 
-/// Predicted positions of the movable boundary particles under the pressure `p`: base + Δt²
-/// f/m, f = Σ_i m Ψ_b (p_i + p_b) ∇W_ib / ρ0², the reaction of eq. 5's wall term (the pressure
-/// part of `boundary::reaction_forces`).
-fn move_with_pressure<const D: usize>(
-    nb: &Neighbourhood<D>,
-    x: &[Vect<D>],
-    p: &[Real],
-    p_wall: &[Real],
-    (mass, rho0, dt): (Real, Real, Real),
-    movable: &[Movable<D>],
-    walls_pred: &mut [Vect<D>],
-) {
-    let (walls, c) = (nb.walls, mass / (rho0 * rho0) * dt * dt);
-    for mv in movable {
-        let b = mv.index as usize;
-        let f = pressure_sum(nb, x, p, p_wall, b);
-        walls_pred[b] = mv.base + f * (c * walls.psi[b] * mv.inv_mass);
-    }
-}
-
-/// Σ_i (p_i + p_b) ∇W_ib over boundary particle b's fluid neighbours: its pressure force is
-/// m Ψ_b / ρ0² times this.
-pub(super) fn pressure_sum<const D: usize>(
-    nb: &Neighbourhood<D>,
-    x: &[Vect<D>],
-    p: &[Real],
-    p_wall: &[Real],
-    b: usize,
-) -> Vect<D> {
-    let xb = &nb.walls.x[b];
-    let mut f = Vect::<D>::zeros();
-    for &i in nb.bf.of(b) {
-        let i = i as usize;
-        let d = nb.domain.delta(&x[i], xb);
-        f += nb.kernel.grad(&d, d.norm()) * (p[i] + p_wall[b]);
-    }
-    f
-}
-
 /// Σ_{j≠i} |∇W_ij|² over a square (2D) or cubic (3D) lattice of the given spacing.
 pub fn lattice_grad_sq_sum<const D: usize>(kernel: &CubicSpline<D>, spacing: Real) -> Real {
     lattice_sum(
@@ -306,23 +258,14 @@ fn lattice_sum<const D: usize>(
     f: impl Fn(&Vect<D>, Real) -> f64,
     skip_self: bool,
 ) -> f64 {
-    let n = (kernel.h() / spacing).ceil() as i32 + 1;
+    let n = (kernel.h() / spacing).ceil() as isize + 1;
     let mut s = 0.0;
-    let mut idx = [-n; D];
-    'outer: loop {
+    for idx in lattice::indices([-n; D], [n + 1; D]) {
         let x = Vect::<D>::from_fn(|k, _| idx[k] as Real * spacing);
         let r = x.norm();
         if r < kernel.h() && !(skip_self && idx.iter().all(|&c| c == 0)) {
             s += f(&x, r);
         }
-        for k in 0..D {
-            idx[k] += 1;
-            if idx[k] <= n {
-                continue 'outer;
-            }
-            idx[k] = -n;
-        }
-        break;
     }
     s
 }

@@ -11,10 +11,10 @@
 //! more unknown of the pressure iteration (as Gissler et al. 2019 do for strong fluid–rigid
 //! coupling) the same run's force stays within 6–12 N/m, without changing the body's mass.
 
-use super::super::bodies::{from_sim, to_sim};
-use super::super::fluid::Neighbourhood;
+use super::super::axes::{from_sim, to_sim};
+use super::super::neighbourhood::Neighbourhood;
 use super::super::{reduce, Real, Vect};
-use super::pcisph::pressure_sum;
+use super::pressure_sum;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use std::ops::Range;

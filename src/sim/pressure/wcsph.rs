@@ -2,10 +2,10 @@
 //! B = ρ0 c²/7, plus the background pressure p_b, clamped at 0 like PCISPH's. One pass, but the
 //! speed of sound c bounds Δt.
 
-use super::super::boundary::wall_pressure;
-use super::super::fluid::{Fluid, Neighbourhood};
+use super::super::fluid::Fluid;
+use super::super::neighbourhood::Neighbourhood;
 use super::super::Real;
-use super::pressure_accelerations;
+use super::{pressure_accelerations, wall_pressure};
 use rayon::prelude::*;
 
 pub fn solve<const D: usize>(

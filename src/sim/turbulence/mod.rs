@@ -36,7 +36,7 @@ use super::boundary::Boundary;
 use super::domain::Domain;
 use super::kernel::{CubicSpline, Gaussian};
 use super::neighbours::{NeighbourLists, PairValues};
-use super::world::StepStats;
+use super::stats::StepStats;
 use super::{Real, Vect};
 use nalgebra::Vector3;
 use rayon::prelude::*;
