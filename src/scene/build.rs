@@ -7,9 +7,10 @@ use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
 use crate::sim::drive::{DampingZone, FlowDrive};
 use crate::sim::lattice;
+use crate::sim::params::WorldParams;
 use crate::sim::pressure::pcisph::PcisphParams;
 use crate::sim::turbulence::TurbulenceParams;
-use crate::sim::world::{World, WorldError, WorldParams};
+use crate::sim::world::{World, WorldError};
 use crate::sim::{Real, Vect};
 
 /// A world of either dimension.

@@ -15,6 +15,8 @@ pub mod kernel;
 pub mod lattice;
 pub mod neighbourhood;
 pub mod neighbours;
+pub mod pairs;
+pub mod params;
 pub mod pressure;
 pub mod reduce;
 pub mod rig;

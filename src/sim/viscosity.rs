@@ -29,6 +29,31 @@ pub fn coupling_terms<const D: usize>(
     }
 }
 
+/// The non-pressure stage with its scratch, reused every step.
+#[derive(Debug, Default)]
+pub struct NonPressureForces {
+    packed: Vec<[Real; 4]>,
+}
+
+impl NonPressureForces {
+    /// a_i = g + viscous + XSPH, into `out` (see `non_pressure_accelerations`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerations<const D: usize>(
+        &mut self,
+        nb: &Neighbourhood<D>,
+        x: &[Vect<D>],
+        v: &[Vect<D>],
+        density: &[Real],
+        (mass, rho0): (Real, Real),
+        gravity: Vect<D>,
+        t: &CouplingTerms,
+        out: &mut [Vect<D>],
+    ) {
+        let packed = &mut self.packed;
+        non_pressure_accelerations(nb, x, v, density, mass, rho0, gravity, t, packed, out);
+    }
+}
+
 /// a_i = g + viscous + XSPH, into `out`. `packed` is scratch (see `xsph_alone`).
 #[allow(clippy::too_many_arguments)]
 pub fn non_pressure_accelerations<const D: usize>(

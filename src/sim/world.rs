@@ -1,71 +1,27 @@
-//! The world and its time step. `step` runs the paper's pipeline (Fig. 2) in order; each stage is
-//! a call into the file named for it. Stages a scene does not use cost nothing.
+//! The world and its time step. [`World::step`] runs the paper's pipeline (Fig. 2) in order, one
+//! call per stage; each stage is a method below that records its own wall time and calls into the
+//! file named for it. Stages a scene does not use cost nothing.
 
 use super::bodies::Bodies;
-use super::boundary::{band_weight, reaction_forces, Boundary, WallPressureTerms};
+use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
-use super::drive::FlowDrive;
 use super::fluid::Fluid;
-use super::grid::{Grid, GridError};
+use super::grid::GridError;
 use super::kernel::CubicSpline;
-use super::neighbourhood::Neighbourhood;
-use super::neighbours::{NeighbourLists, PairValues};
-use super::pressure::deformable_coupling::Movable;
-use super::pressure::gradient_correction::{correction_matrices, relaxation_shifts};
-use super::pressure::pcisph::{lattice_w_sum, Pcisph, PcisphParams, SolveReport};
-use super::pressure::rigid_coupling::RigidMover;
-use super::pressure::{wcsph, Method};
+use super::pairs::Pairs;
+use super::params::WorldParams;
+use super::pressure::coupled_solids::CoupledSolids;
+use super::pressure::gradient_correction::GradientCorrection;
+use super::pressure::pcisph::lattice_w_sum;
+use super::pressure::solver::PressureSolver;
+use super::pressure::Method;
 use super::stats::StepStats;
 use super::timestep::{cfl_dt, GuardError};
-use super::turbulence::{StepContext, Turbulence, TurbulenceParams};
-use super::viscosity::{coupling_terms, non_pressure_accelerations};
-use super::{reduce, Mat, Real, Vect};
+use super::turbulence::{StepContext, Turbulence};
+use super::viscosity::{coupling_terms, NonPressureForces};
+use super::{reduce, Real, Vect};
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// Everything the physics needs, typed and validated (built by `scene` from a scene file).
-#[derive(Clone, Debug)]
-pub struct WorldParams<const D: usize> {
-    /// Particle spacing r0, m.
-    pub spacing: Real,
-    /// Support radius h, m.
-    pub support: Real,
-    /// ρ0, kg/m^D.
-    pub rest_density: Real,
-    /// Dynamic viscosity μ, Pa·s.
-    pub viscosity: Real,
-    /// XSPH ε (0 = off).
-    pub xsph: Real,
-    pub method: Method,
-    pub pcisph: PcisphParams,
-    /// WCSPH speed of sound, m/s.
-    pub speed_of_sound: Real,
-    /// Largest (or fixed) Δt, s.
-    pub dt_max: Real,
-    /// CFL number λ: Δt ≤ λ h / v_max.
-    pub cfl: Option<Real>,
-    /// Guard: speeds above this stop the run, m/s.
-    pub max_speed: Real,
-    pub gravity: Vect<D>,
-    /// 2D: forces are per unit depth times this, m.
-    pub depth_2d: Real,
-    /// Velocities are damped at rate `settle_damping` (1/s) while t < `settle_time` (s).
-    pub settle_time: f64,
-    pub settle_damping: Real,
-    /// Compute the force on every boundary particle each step (for walls' and bodies' wrenches).
-    pub wall_forces: bool,
-    /// Solid-induced turbulence; None: the scene has none, and no pass or buffer exists for it.
-    pub turbulence: Option<TurbulenceParams>,
-    /// Pressure level added to every fluid particle's pressure, Pa (0 = none). A fluid with no
-    /// free surface has no pressure datum; with pressure clamped at 0 its low-pressure regions
-    /// (a wake) would open voids instead of pulling. See `pressure`.
-    pub background_pressure: Real,
-    /// The pressure force with the reverse kernel gradient correction (see
-    /// `pressure::gradient_correction`); off: eq. 5 as it stands.
-    pub gradient_correction: bool,
-    /// A relaxation zone holding a periodic stream at a set velocity; None: no pass.
-    pub drive: Option<FlowDrive<D>>,
-}
 
 /// Why a world cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -76,6 +32,8 @@ pub enum WorldError {
     NoFluid,
 }
 
+/// The simulated state (fluid, walls, bodies, turbulence, time) and the stages that step it,
+/// each holding its own per-step data.
 pub struct World<const D: usize> {
     pub params: WorldParams<D>,
     pub kernel: CubicSpline<D>,
@@ -84,46 +42,10 @@ pub struct World<const D: usize> {
     /// Boundary particles: the tank's walls, then each body's particles.
     pub walls: Boundary<D>,
     pub bodies: Bodies,
+    /// Solid-induced turbulence state, when the scene has it.
+    turbulence: Option<Turbulence<D>>,
     /// γ of the boundary volumes (see `band_weight`).
     gamma: Real,
-    /// Body particles' boundary neighbours, for their volumes as bodies move.
-    body_bb: NeighbourLists,
-    fluid_grid: Grid<D>,
-    wall_grid: Grid<D>,
-    ff: NeighbourLists,
-    fb: NeighbourLists,
-    bf: NeighbourLists,
-    /// Wall pressure of the current solve (kept apart from `walls` so the solver can write it
-    /// while reading the walls).
-    wall_pressure: Vec<Real>,
-    wall_p_terms: WallPressureTerms,
-    /// B_i of the corrected pressure force; empty when the scene does not use it.
-    grad_correction: Vec<Mat<D>>,
-    /// Whether B_i is the full correction (the particle is relaxed).
-    grad_full: Vec<bool>,
-    /// The step's relaxation shifts (see `pressure::gradient_correction`).
-    shifts: Vec<Vect<D>>,
-    /// Boundary positions at the end of the step, `x_b + v_b Δt`, where PCISPH's predicted
-    /// fluid positions meet the walls (shape-matched particles: `movable`); empty while no body
-    /// moves.
-    walls_x_pred: Vec<Vect<D>>,
-    /// Σ_b Ψ_b W_ib per fluid particle, scratch of the step's density.
-    wall_density: Vec<Real>,
-    /// Shape-matched particles, which PCISPH moves with its pressure (see
-    /// `Bodies::deformable_predictions`).
-    movable: Vec<Movable<D>>,
-    /// Released dynamic rigid bodies, which PCISPH moves with its pressure (see
-    /// `pressure::rigid_coupling`).
-    rigid_movers: Vec<RigidMover<D>>,
-    /// ∇W of each fluid–fluid and fluid–wall pair at the step's positions.
-    ff_grad: PairValues<Real>,
-    fb_grad: PairValues<Real>,
-    /// W of each fluid–fluid pair, stored only for XSPH without viscosity (whose pass reads
-    /// them; see `viscosity::xsph_alone`).
-    ff_w: PairValues<Real>,
-    /// Scratch of the non-pressure pass.
-    np_packed: Vec<[Real; 4]>,
-    pcisph: Pcisph<D>,
     time: f64,
     steps: u64,
     last_max_speed: Real,
@@ -132,13 +54,19 @@ pub struct World<const D: usize> {
     /// What the set-up warns about (thin parts, open meshes), for the user to see.
     pub warnings: Vec<String>,
     pub last: StepStats,
-    /// Solid-induced turbulence state, when the scene has it.
-    turbulence: Option<Turbulence<D>>,
     /// Force of the flow drive on the fluid in the last step, per unit depth in 2D.
     drive_force: [f64; D],
     /// The fluid's force on the solids (bodies, and walls when their forces are on) in the last
     /// step, per unit depth in 2D: what the drive gives back.
     solid_force: Vect<D>,
+    /// The neighbour stage: grids, lists and their kernel values.
+    pairs: Pairs<D>,
+    /// The kernel gradient correction's matrices and relaxation shifts.
+    correction: GradientCorrection<D>,
+    forces: NonPressureForces,
+    /// The moving solids' prediction over the step, which the pressure solve couples to.
+    solids: CoupledSolids<D>,
+    pressure: PressureSolver<D>,
 }
 
 /// Steps between Morton reorderings of the fluid arrays.
@@ -176,11 +104,7 @@ impl<const D: usize> World<D> {
         let gamma = band_weight(&kernel, params.spacing, layers);
         bodies.attach_dim(&mut walls, &domain);
         walls.compute_volumes(&kernel, &domain, params.rest_density, gamma);
-        let margin = 4.0 * h;
-        let fluid_grid = Grid::new(&domain, h, margin)?;
-        let mut wall_grid = Grid::new(&domain, h, margin)?;
-        wall_grid.rebuild(&walls.x);
-        wall_grid.mark_reach();
+        let pairs = Pairs::new(&domain, h, &walls.x)?;
         let fluid = Fluid::new(inside, mass, params.rest_density);
         let turbulence = params
             .turbulence
@@ -188,7 +112,7 @@ impl<const D: usize> World<D> {
             .map(|p| Turbulence::new(p, fluid.len(), h));
         Ok(Self {
             turbulence,
-            pcisph: Pcisph::new(&kernel, params.spacing),
+            pressure: PressureSolver::new(&kernel, params.spacing),
             params,
             kernel,
             domain,
@@ -196,25 +120,6 @@ impl<const D: usize> World<D> {
             walls,
             bodies,
             gamma,
-            body_bb: NeighbourLists::default(),
-            fluid_grid,
-            wall_grid,
-            ff: NeighbourLists::default(),
-            fb: NeighbourLists::default(),
-            bf: NeighbourLists::default(),
-            wall_pressure: Vec::new(),
-            wall_p_terms: WallPressureTerms::default(),
-            grad_correction: Vec::new(),
-            grad_full: Vec::new(),
-            shifts: Vec::new(),
-            walls_x_pred: Vec::new(),
-            wall_density: Vec::new(),
-            movable: Vec::new(),
-            rigid_movers: Vec::new(),
-            ff_grad: PairValues::default(),
-            fb_grad: PairValues::default(),
-            ff_w: PairValues::default(),
-            np_packed: Vec::new(),
             time: 0.0,
             steps: 0,
             last_max_speed: 0.0,
@@ -223,6 +128,10 @@ impl<const D: usize> World<D> {
             last: StepStats::default(),
             drive_force: [0.0; D],
             solid_force: Vect::zeros(),
+            pairs,
+            correction: GradientCorrection::default(),
+            forces: NonPressureForces::default(),
+            solids: CoupledSolids::default(),
         })
     }
 
@@ -247,8 +156,9 @@ impl<const D: usize> World<D> {
 
     /// Fluid neighbours of particle i (itself included) within h, from the last step's lists.
     pub fn fluid_neighbour_count(&self, i: usize) -> usize {
-        if i < self.ff.len() {
-            self.ff.of(i).len()
+        let ff = &self.pairs.ff;
+        if i < ff.len() {
+            ff.of(i).len()
         } else {
             0
         }
@@ -292,38 +202,10 @@ impl<const D: usize> World<D> {
             .map_or(self.walls.len(), |b| b.range.start)
     }
 
-    /// Akinci volumes of the body particles at their current positions (walls do not move).
-    fn update_body_volumes(&mut self) {
-        let from = self.first_body_particle();
-        let h = self.params.support;
-        let (k, dom) = (&self.kernel, &self.domain);
-        self.body_bb
-            .build(&self.walls.x[from..], &self.wall_grid, dom, h);
-        let x = &self.walls.x;
-        let nl = &self.body_bb;
-        let c = self.gamma * self.params.rest_density;
-        self.walls.psi[from..]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, psi)| {
-                let xb = &x[from + i];
-                let s: Real = nl
-                    .of(i)
-                    .iter()
-                    .map(|&j| k.w(dom.delta(xb, &x[j as usize]).norm()))
-                    .sum();
-                *psi = c / s;
-            });
-    }
-
     /// Force by the fluid on each wall group (tank face), N; in 2D per unit depth × `depth_2d`.
     /// Valid when `wall_forces` is on; from the last step.
     pub fn wall_group_forces(&self) -> Vec<[f64; D]> {
-        let s = if D == 2 {
-            self.params.depth_2d as f64
-        } else {
-            1.0
-        };
+        let s = self.depth_scale();
         self.walls
             .group_forces()
             .into_iter()
@@ -343,15 +225,10 @@ impl<const D: usize> World<D> {
 
     /// Total fluid mass, kg (2D: × depth_2d).
     pub fn fluid_mass(&self) -> f64 {
-        let s = if D == 2 {
-            self.params.depth_2d as f64
-        } else {
-            1.0
-        };
-        self.fluid.mass as f64 * self.fluid.len() as f64 * s
+        self.fluid.mass as f64 * self.fluid.len() as f64 * self.depth_scale()
     }
 
-    /// One time step of the pipeline.
+    /// One time step: the paper's pipeline (Fig. 2), stage by stage.
     pub fn step(&mut self) -> Result<&StepStats, GuardError> {
         let dt = self.next_dt();
         let mut st = StepStats {
@@ -359,199 +236,151 @@ impl<const D: usize> World<D> {
             dt,
             ..Default::default()
         };
+        self.place_bodies(dt, &mut st);
+        self.find_neighbours(&mut st);
+        self.correct_kernel_gradients(&mut st);
+        self.non_pressure_forces(dt, &mut st);
+        self.solve_pressure(dt, &mut st);
+        self.reactions_and_wrenches(dt, &mut st);
+        self.turbulence_stages(dt, &mut st);
+        let finite = self.integrate(dt, &mut st);
+        self.advance_bodies(dt, &mut st);
+        self.finish_step(dt, st, finite)
+    }
 
-        // Neighbourhoods (and, every few steps, a memory reorder along a Morton curve).
-        // 2a. Bodies place their particles for this step (coupling time).
+    /// Bodies place their particles for the step (positions, and velocities over it), and the
+    /// boundary grid, the body particles' volumes and the solids' prediction follow them.
+    /// Timed as coupling.
+    fn place_bodies(&mut self, dt: Real, st: &mut StepStats) {
         let t0 = Instant::now();
-        let moving = !self.bodies.is_empty() && self.bodies.any_moving();
-        if moving {
+        if !self.bodies.is_empty() && self.bodies.any_moving() {
             self.bodies
                 .place(&mut self.walls, &self.domain, self.time, dt as f64);
-            self.wall_grid.rebuild(&self.walls.x);
-            self.update_body_volumes();
-            let (x, v) = (&self.walls.x, &self.walls.v);
-            self.walls_x_pred.resize(x.len(), Vect::zeros());
-            self.walls_x_pred
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(b, y)| *y = x[b] + v[b] * dt);
-            self.bodies.deformable_predictions(
-                &self.walls,
-                &self.params.gravity,
-                dt as f64,
-                self.depth_scale(),
-                &mut self.movable,
-            );
-            self.bodies.rigid_predictions(
-                &self.params.gravity,
-                self.time,
-                dt as f64,
-                self.depth_scale(),
-                &mut self.rigid_movers,
-            );
+            self.pairs.rebuild_walls(&self.walls.x);
+            let from = self.first_body_particle();
+            let (h, rho0) = (self.params.support, self.params.rest_density);
+            let (k, dom) = (&self.kernel, &self.domain);
+            self.pairs
+                .update_body_volumes(&mut self.walls, from, k, dom, h, self.gamma, rho0);
+            let depth = self.depth_scale();
+            let (bodies, walls, g) = (&self.bodies, &self.walls, &self.params.gravity);
+            self.solids
+                .predict(bodies, walls, g, (self.time, dt), depth);
         } else {
-            self.walls_x_pred.clear();
-            self.movable.clear();
-            self.rigid_movers.clear();
+            self.solids.clear();
         }
-        let place_ms = ms(t0);
+        st.coupling_ms += ms(t0);
+    }
+
+    /// Neighbour lists with their kernel values and the step's density (and, every few steps, a
+    /// memory reorder along a Morton curve).
+    fn find_neighbours(&mut self, st: &mut StepStats) {
         let t0 = Instant::now();
         if self.steps.is_multiple_of(REORDER_EVERY) {
-            let perm = self.fluid_grid.morton_permutation(&self.fluid.x);
+            let perm = self.pairs.morton_permutation(&self.fluid.x);
             self.fluid.permute(&perm);
             if let Some(t) = &mut self.turbulence {
                 t.permute(&perm);
             }
         }
-        self.fluid_grid.rebuild(&self.fluid.x);
-        let h = self.params.support;
-        // Kernel gradients at the step's positions, reused by every pressure iteration, come
-        // with the search, and so does the step's density: ρ_i = m Σ_j W_ij + Σ_b Ψ_b W_ib.
-        {
-            let (x, dom, k) = (&self.fluid.x, &self.domain, &self.kernel);
-            let n = x.len();
-            self.fluid.density.resize(n, 0.0);
-            self.wall_density.resize(n, 0.0);
-            let rho = &mut self.fluid.density;
-            let (ff, fb) = (&mut self.ff_grad, &mut self.fb_grad);
-            let xsph_alone = self.params.xsph > 0.0 && self.params.viscosity == 0.0;
-            let ff_w = xsph_alone.then_some(&mut self.ff_w);
-            self.ff
-                .build_with_kernel(x, &self.fluid_grid, dom, k, None, ff, rho, ff_w);
-            let psi = Some(&self.walls.psi[..]);
-            let rho_b = &mut self.wall_density;
-            self.fb
-                .build_with_kernel(x, &self.wall_grid, dom, k, psi, fb, rho_b, None);
-            self.fb.transpose_into(self.walls.len(), &mut self.bf);
-            let (g, rho0) = (&self.params.gravity, self.fluid.rest_density);
-            self.wall_p_terms
-                .update(&self.bf, &self.walls.x, x, dom, k, g, rho0);
-            let mass = self.fluid.mass;
-            rho.par_iter_mut()
-                .zip(self.wall_density.par_iter())
-                .for_each(|(r, &sb)| *r = mass * *r + sb);
-        }
-        self.wall_pressure.resize(self.walls.len(), 0.0);
+        let store_w = self.params.xsph > 0.0 && self.params.viscosity == 0.0;
+        let (walls, dom, k) = (&self.walls, &self.domain, &self.kernel);
+        self.pairs.build(
+            &mut self.fluid,
+            walls,
+            dom,
+            k,
+            &self.params.gravity,
+            store_w,
+        );
         st.neighbours_ms = ms(t0);
+    }
 
-        // 1. Fluid: density, non-pressure forces, pressure solve.
+    /// The reverse kernel gradient correction of the pressure force and its relaxation shifts,
+    /// when the scene uses it. Timed with the forces.
+    fn correct_kernel_gradients(&mut self, st: &mut StepStats) {
+        let t0 = Instant::now();
+        if self.params.gradient_correction {
+            let nb = self
+                .pairs
+                .view(&self.kernel, &self.domain, &self.walls, &[]);
+            let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
+            let r0 = self.params.spacing;
+            self.correction.update(&nb, &self.fluid.x, (mass, rho0), r0);
+        }
+        st.forces_ms += ms(t0);
+    }
+
+    /// The density error the step starts from, then gravity, viscosity and XSPH, and the flow
+    /// drive.
+    fn non_pressure_forces(&mut self, dt: Real, st: &mut StepStats) {
         let t0 = Instant::now();
         let (mass, rho0) = (self.fluid.mass, self.fluid.rest_density);
-        let mut nb = Neighbourhood {
-            kernel: &self.kernel,
-            domain: &self.domain,
-            ff: &self.ff,
-            fb: &self.fb,
-            bf: &self.bf,
-            ff_grad: &self.ff_grad,
-            fb_grad: &self.fb_grad,
-            ff_w: &self.ff_w,
-            walls: &self.walls,
-            wall_p: &self.wall_p_terms,
-            correction: &[],
-        };
-        if self.params.gradient_correction {
-            let (b, full) = (&mut self.grad_correction, &mut self.grad_full);
-            correction_matrices(&nb, &self.fluid.x, (mass, rho0), b, full);
-            let r0 = self.params.spacing;
-            let corr = (&self.grad_correction[..], &self.grad_full[..]);
-            relaxation_shifts(&nb, &self.fluid.x, corr, (mass, rho0, r0), &mut self.shifts);
-            nb.correction = &self.grad_correction;
-        }
         let n = self.fluid.len();
         st.density_error_avg =
             (reduce::sum(&self.fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
                 / (n as f64 * rho0 as f64)) as Real;
         st.density_error_max =
             (reduce::max(&self.fluid.density, |_, &r| r as f64) / rho0 as f64 - 1.0) as Real;
-        let terms = coupling_terms::<D>(self.params.viscosity, self.params.xsph, h, dt);
-        non_pressure_accelerations(
-            &nb,
-            &self.fluid.x,
-            &self.fluid.v,
-            &self.fluid.density,
-            mass,
-            rho0,
-            self.params.gravity,
-            &terms,
-            &mut self.np_packed,
-            &mut self.fluid.accel,
-        );
-        if let Some(drive) = &self.params.drive {
-            self.drive_force = drive.apply(
-                &self.fluid.x,
-                &self.fluid.v,
-                mass,
-                &self.solid_force,
-                &mut self.fluid.accel,
-            );
+        let p = &self.params;
+        let terms = coupling_terms::<D>(p.viscosity, p.xsph, p.support, dt);
+        let nb = self
+            .pairs
+            .view(&self.kernel, &self.domain, &self.walls, &[]);
+        let f = &mut self.fluid;
+        let (x, v, rho) = (&f.x, &f.v, &f.density);
+        let out = &mut f.accel;
+        self.forces
+            .accelerations(&nb, x, v, rho, (mass, rho0), p.gravity, &terms, out);
+        if let Some(drive) = &p.drive {
+            self.drive_force = drive.apply(&f.x, &f.v, mass, &self.solid_force, &mut f.accel);
         }
-        st.forces_ms = ms(t0);
+        st.forces_ms += ms(t0);
+    }
 
+    /// The pressure solve (PCISPH or WCSPH), with the moving solids coupled inside it.
+    fn solve_pressure(&mut self, dt: Real, st: &mut StepStats) {
         let t0 = Instant::now();
-        let report = match self.params.method {
-            Method::Pcisph => self.pcisph.solve(
-                &nb,
-                &mut self.fluid,
-                &mut self.wall_pressure,
-                dt,
-                &self.params.pcisph,
-                self.params.background_pressure,
-                &mut self.walls_x_pred,
-                &self.movable,
-                &self.rigid_movers,
-                if self.params.gradient_correction {
-                    &self.shifts
-                } else {
-                    &[]
-                },
-            ),
-            Method::Wcsph => {
-                wcsph::solve(
-                    &nb,
-                    &mut self.fluid,
-                    &mut self.wall_pressure,
-                    self.params.speed_of_sound,
-                    self.params.background_pressure,
-                );
-                SolveReport {
-                    iterations: 1,
-                    ..Default::default()
-                }
-            }
+        let corrected = self.params.gradient_correction;
+        let (b, shifts) = if corrected {
+            (self.correction.matrices(), self.correction.shifts())
+        } else {
+            (&[][..], &[][..])
         };
+        let nb = self.pairs.view(&self.kernel, &self.domain, &self.walls, b);
+        let report = self.pressure.solve(
+            &nb,
+            &mut self.fluid,
+            dt,
+            &self.params,
+            &mut self.solids,
+            shifts,
+        );
         st.iterations = report.iterations;
         st.predicted_error = report.predicted_error;
         st.hit_max_iterations = report.hit_max_iterations;
         st.pressure_ms = ms(t0);
+    }
 
-        // 2. Coupling: forces back onto the walls and bodies.
+    /// The fluid's forces back onto the walls and bodies, and each body's wrench. Timed as
+    /// coupling.
+    fn reactions_and_wrenches(&mut self, dt: Real, st: &mut StepStats) {
         let t0 = Instant::now();
         let first_body = self.first_body_particle();
-        if self.params.wall_forces || first_body < self.walls.len() {
-            self.walls.pressure.copy_from_slice(&self.wall_pressure);
-            let from = if self.params.wall_forces {
-                0
-            } else {
-                first_body
-            };
-            reaction_forces(
-                &mut self.walls,
-                from,
-                &self.fluid,
-                &self.bf,
-                &self.kernel,
-                &self.domain,
-                &terms,
-            );
+        let wall_forces = self.params.wall_forces;
+        if wall_forces || first_body < self.walls.len() {
+            self.walls
+                .pressure
+                .copy_from_slice(self.pressure.wall_pressure());
+            let from = if wall_forces { 0 } else { first_body };
+            let p = &self.params;
+            let terms = coupling_terms::<D>(p.viscosity, p.xsph, p.support, dt);
+            let (bf, k, dom) = (&self.pairs.bf, &self.kernel, &self.domain);
+            reaction_forces(&mut self.walls, from, &self.fluid, bf, k, dom, &terms);
         }
         if self.params.drive.is_some() {
             let f = &self.walls.force[first_body.min(self.walls.len())..];
-            let from_walls = if self.params.wall_forces {
-                first_body
-            } else {
-                0
-            };
+            let from_walls = if wall_forces { first_body } else { 0 };
             let walls = &self.walls.force[..from_walls];
             self.solid_force = Vect::<D>::from_fn(|k, _| {
                 (reduce::sum(f, |_, v| v[k] as f64) + reduce::sum(walls, |_, v| v[k] as f64))
@@ -562,42 +391,49 @@ impl<const D: usize> World<D> {
         if !self.bodies.is_empty() {
             self.bodies.wrenches(&self.walls, depth);
         }
-        st.coupling_ms = ms(t0) + place_ms;
+        st.coupling_ms += ms(t0);
+    }
 
-        if let Some(turb) = &mut self.turbulence {
-            // The solid side of the colour-field normals needs the body particles' solid
-            // neighbours; moving bodies rebuilt them above, fixed ones get them once.
-            if self.body_bb.len() != self.walls.len() - first_body {
-                self.body_bb.build(
-                    &self.walls.x[first_body..],
-                    &self.wall_grid,
-                    &self.domain,
-                    h,
-                );
-            }
-            // 3-6. Turbulence (Sec. IV): after the coupling, before the position update.
-            let ctx = StepContext {
-                kernel: &self.kernel,
-                domain: &self.domain,
-                x: &self.fluid.x,
-                v: &self.fluid.v,
-                density: &self.fluid.density,
-                mass: self.fluid.mass,
-                ff: &self.ff,
-                fb: &self.fb,
-                bf: &self.bf,
-                bb: &self.body_bb,
-                ff_grad: &self.ff_grad,
-                walls: &self.walls,
-                rest_density: self.fluid.rest_density,
-                first_body,
-                h,
-                dt,
-            };
-            turb.step(&ctx, &mut st);
+    /// Solid-induced turbulence (Sec. IV): production, Biot–Savart, evolution, dissipation,
+    /// after the coupling and before the position update; each stage times itself.
+    fn turbulence_stages(&mut self, dt: Real, st: &mut StepStats) {
+        if self.turbulence.is_none() {
+            return;
         }
+        let first_body = self.first_body_particle();
+        let h = self.params.support;
+        // The solid side of the colour-field normals needs the body particles' solid neighbours.
+        self.pairs
+            .ensure_body_lists(&self.walls.x, first_body, &self.domain, h);
+        let Some(turb) = &mut self.turbulence else {
+            return;
+        };
+        let pairs = &self.pairs;
+        let ctx = StepContext {
+            kernel: &self.kernel,
+            domain: &self.domain,
+            x: &self.fluid.x,
+            v: &self.fluid.v,
+            density: &self.fluid.density,
+            mass: self.fluid.mass,
+            ff: &pairs.ff,
+            fb: &pairs.fb,
+            bf: &pairs.bf,
+            bb: &pairs.body_bb,
+            ff_grad: &pairs.ff_grad,
+            walls: &self.walls,
+            rest_density: self.fluid.rest_density,
+            first_body,
+            h,
+            dt,
+        };
+        turb.step(&ctx, st);
+    }
 
-        // 7. Velocities and positions (symplectic Euler).
+    /// Velocities and positions (symplectic Euler), with the settling damping, the gradient
+    /// correction's relaxation and the turbulence's u^v; the step's largest speed. Returns
+    /// whether every position and velocity is finite.
+    fn integrate(&mut self, dt: Real, st: &mut StepStats) -> bool {
         let t0 = Instant::now();
         let damp = if self.time < self.params.settle_time {
             (-self.params.settle_damping * dt).exp()
@@ -609,7 +445,7 @@ impl<const D: usize> World<D> {
         if self.params.gradient_correction {
             // The relaxation, as the pressure solve predicted it.
             f.x.par_iter_mut()
-                .zip(self.shifts.par_iter())
+                .zip(self.correction.shifts().par_iter())
                 .for_each(|(x, s)| *x += s);
         }
         match &mut self.turbulence {
@@ -662,26 +498,42 @@ impl<const D: usize> World<D> {
         }) == 0.0;
         st.max_speed = vmax2.sqrt() as Real;
         st.integrate_ms = ms(t0);
-        let t0 = Instant::now();
-        if !self.bodies.is_empty() {
-            self.bodies.advance(
-                &self.walls,
-                &self.domain,
-                &self.params.gravity,
-                self.params.spacing as f64,
-                self.time,
-                dt as f64,
-                depth,
-            );
-            st.coupling_ms += ms(t0);
-        }
+        finite && vmax2.is_finite()
+    }
 
+    /// Bodies move over the step under the fluid's wrench, gravity and contact. Timed as
+    /// coupling.
+    fn advance_bodies(&mut self, dt: Real, st: &mut StepStats) {
+        if self.bodies.is_empty() {
+            return;
+        }
+        let t0 = Instant::now();
+        let depth = self.depth_scale();
+        self.bodies.advance(
+            &self.walls,
+            &self.domain,
+            &self.params.gravity,
+            self.params.spacing as f64,
+            self.time,
+            dt as f64,
+            depth,
+        );
+        st.coupling_ms += ms(t0);
+    }
+
+    /// The clock moves on; the guards stop a run that has blown up.
+    fn finish_step(
+        &mut self,
+        dt: Real,
+        mut st: StepStats,
+        finite: bool,
+    ) -> Result<&StepStats, GuardError> {
         self.time += dt as f64;
         self.steps += 1;
         self.last_max_speed = st.max_speed;
         st.time = self.time;
         self.last = st;
-        if !finite || !vmax2.is_finite() {
+        if !finite {
             return Err(self.guard("non-finite position or velocity".into()));
         }
         if st.max_speed > self.params.max_speed {

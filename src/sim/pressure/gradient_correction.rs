@@ -124,6 +124,40 @@ pub fn relaxation_shifts<const D: usize>(
         });
 }
 
+/// The correction's data for one step: B_i of every fluid particle, whether it is the full
+/// correction, and the relaxation shifts. Empty while the scene does not use the correction.
+#[derive(Debug, Default)]
+pub struct GradientCorrection<const D: usize> {
+    matrices: Vec<Mat<D>>,
+    full: Vec<bool>,
+    shifts: Vec<Vect<D>>,
+}
+
+impl<const D: usize> GradientCorrection<D> {
+    /// B_i and the relaxation shifts at the step's positions `x` (`nb` without a correction).
+    pub fn update(
+        &mut self,
+        nb: &Neighbourhood<D>,
+        x: &[Vect<D>],
+        (mass, rho0): (Real, Real),
+        r0: Real,
+    ) {
+        correction_matrices(nb, x, (mass, rho0), &mut self.matrices, &mut self.full);
+        let corr = (&self.matrices[..], &self.full[..]);
+        relaxation_shifts(nb, x, corr, (mass, rho0, r0), &mut self.shifts);
+    }
+
+    /// B_i per fluid particle, as `Neighbourhood::correction` takes it.
+    pub fn matrices(&self) -> &[Mat<D>] {
+        &self.matrices
+    }
+
+    /// The step's relaxation shift of each fluid particle, m.
+    pub fn shifts(&self) -> &[Vect<D>] {
+        &self.shifts
+    }
+}
+
 /// det M and its adjugate (M⁻¹ = adj / det), written out for D = 2 and 3 (nalgebra's own need
 /// a dimension the type system knows, not a const parameter).
 fn det_adjugate<const D: usize>(m: &Mat<D>) -> (Real, Mat<D>) {

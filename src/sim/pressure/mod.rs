@@ -1,10 +1,12 @@
 //! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice) and WCSPH (Becker &
 //! Teschner 2007, the baseline of the stability study), sharing the pressure force.
 
+pub mod coupled_solids;
 pub mod deformable_coupling;
 pub mod gradient_correction;
 pub mod pcisph;
 pub mod rigid_coupling;
+pub mod solver;
 pub mod wcsph;
 
 use super::neighbourhood::Neighbourhood;

@@ -1,0 +1,75 @@
+//! The pressure stage: the scene's solver with its scratch, coupled to the solids that move
+//! within the step, and the wall pressure it extrapolates. A further solver is one more arm of
+//! the match in [`PressureSolver::solve`] (and its scratch one more field).
+
+use super::super::fluid::Fluid;
+use super::super::kernel::CubicSpline;
+use super::super::neighbourhood::Neighbourhood;
+use super::super::params::WorldParams;
+use super::super::{Real, Vect};
+use super::coupled_solids::CoupledSolids;
+use super::pcisph::{Pcisph, SolveReport};
+use super::{wcsph, Method};
+
+pub struct PressureSolver<const D: usize> {
+    pcisph: Pcisph<D>,
+    /// Wall pressure of the current solve (kept apart from the walls so the solver can write it
+    /// while reading them).
+    wall_pressure: Vec<Real>,
+}
+
+impl<const D: usize> PressureSolver<D> {
+    pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
+        Self {
+            pcisph: Pcisph::new(kernel, spacing),
+            wall_pressure: Vec::new(),
+        }
+    }
+
+    /// The pressure of the step, its acceleration into `fluid.pressure_accel`, and the
+    /// moving solids' predicted positions under it. `shifts`: the gradient correction's
+    /// relaxation (empty: none).
+    pub fn solve(
+        &mut self,
+        nb: &Neighbourhood<D>,
+        fluid: &mut Fluid<D>,
+        dt: Real,
+        params: &WorldParams<D>,
+        solids: &mut CoupledSolids<D>,
+        shifts: &[Vect<D>],
+    ) -> SolveReport {
+        self.wall_pressure.resize(nb.walls.len(), 0.0);
+        match params.method {
+            Method::Pcisph => self.pcisph.solve(
+                nb,
+                fluid,
+                &mut self.wall_pressure,
+                dt,
+                &params.pcisph,
+                params.background_pressure,
+                &mut solids.x_pred,
+                &solids.movable,
+                &solids.rigid,
+                shifts,
+            ),
+            Method::Wcsph => {
+                wcsph::solve(
+                    nb,
+                    fluid,
+                    &mut self.wall_pressure,
+                    params.speed_of_sound,
+                    params.background_pressure,
+                );
+                SolveReport {
+                    iterations: 1,
+                    ..Default::default()
+                }
+            }
+        }
+    }
+
+    /// The wall pressure of the last solve, one per boundary particle, Pa.
+    pub fn wall_pressure(&self) -> &[Real] {
+        &self.wall_pressure
+    }
+}
