@@ -447,7 +447,7 @@ pub fn planar(p: &Isometry3<f64>) -> bool {
 
 /// A body that starts with a film of water under three particles thick between it and a tank
 /// face (its surface lies r0/2 beyond its outermost particles), with fluid in that film.
-/// Measured on the floating block (README, "Status of the validation"): over a 1 r0 film the
+/// Measured on the floating block validation case: over a 1 r0 film the
 /// released block never moved, the film carrying exactly its weight; over a 2 r0 film the
 /// settling water tripped the guard.
 pub fn thin_film<const D: usize>(

@@ -126,8 +126,8 @@ impl NeighbourLists {
                         // Queries come in cell order (the Morton reorder), so consecutive ones
                         // mostly share a cell and its gathered candidates: one long run of
                         // distance tests per query instead of nine short rows, each with its
-                        // own set-up and remainder (measured on the 24k dam break: 5.4 → 2.5
-                        // ms a step for the fluid lists).
+                        // own set-up and remainder (measured on the 24k dam break: the fluid
+                        // lists take less than half the time).
                         let cell = grid.cell_index(xi);
                         if cell != cached {
                             grid.gather_neighbourhood(xi, cand);

@@ -52,9 +52,9 @@ impl Method {
 ///
 /// `packed` is scratch: positions and pressure side by side in one 16-byte record per particle,
 /// so that each pair reads one record and does its arithmetic in one 4-lane vector (measured on
-/// the dam break, alternating builds: the pressure solve 4.28 → 3.92 ms a step at 24k and
-/// 19.0 → 18.3 ms at 98k; packing the predicted positions of the density pass the same way
-/// gained nothing, so it reads them as they are).
+/// the dam break: the pressure solve 8% faster at 24k particles, 4% at 98k; packing the
+/// predicted positions of the density pass the same way gained nothing, so it reads them as
+/// they are).
 #[allow(clippy::too_many_arguments)]
 pub fn pressure_accelerations<const D: usize>(
     nb: &Neighbourhood<D>,
