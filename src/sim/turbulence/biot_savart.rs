@@ -8,7 +8,8 @@
 //! fluid–fluid neighbour lists; a cut-off above h is rejected by the scene (it would need a
 //! coarser search). The self term vanishes (r_ii = 0). Gathered per particle: no write races.
 
-use super::{Kind, Omega};
+use super::kind::Kind;
+use super::omega::Omega;
 use crate::sim::domain::Domain;
 use crate::sim::kernel::Gaussian;
 use crate::sim::neighbours::NeighbourLists;

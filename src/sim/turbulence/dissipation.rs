@@ -7,7 +7,7 @@
 //! (diffusion does not reset it). β in 1/s². Every particle ages by Δt each step, whether the
 //! dissipation is on (β > 0) or not.
 
-use super::Omega;
+use super::omega::Omega;
 use crate::sim::Real;
 use rayon::prelude::*;
 

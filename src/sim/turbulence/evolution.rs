@@ -12,7 +12,7 @@
 //! (gather, no write races). Deviation: |ω| below a floor (10⁻³ of `vp_threshold`) is set to
 //! zero, so the diffusion does not spread vanishing values over the whole fluid.
 
-use super::Omega;
+use super::omega::Omega;
 use crate::sim::domain::Domain;
 use crate::sim::kernel::CubicSpline;
 use crate::sim::neighbours::{NeighbourLists, PairValues};

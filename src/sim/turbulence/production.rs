@@ -35,7 +35,8 @@
 //! stage in the step). Every pass gathers per particle (fluid j reads its solid neighbours, solid
 //! i its fluid neighbours), so there are no write races.
 
-use super::{Omega, StepContext};
+use super::context::StepContext;
+use super::omega::Omega;
 use crate::sim::{reduce, Real, Vect};
 use rayon::prelude::*;
 
