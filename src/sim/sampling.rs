@@ -17,13 +17,19 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::geometry::{Part, Shape};
 
+mod checks;
+mod dedup_grid;
 mod lattice_solid;
 mod layers_primitive;
 mod mass_properties;
+mod notes;
 mod section;
 #[cfg(test)]
 mod tests;
 
+pub use checks::is_closed;
+use checks::validate_part;
+use dedup_grid::DedupGrid;
 pub use mass_properties::{mass_properties, volume};
 
 use lattice_solid::{MeshSolid, Solid};
@@ -98,38 +104,6 @@ pub fn sample_volume(
 /// acceleration structures on every call: for many points, build a [`LinkSdf`] once.
 pub fn signed_distance(parts: &[Part], p: &Point3<f64>) -> f64 {
     LinkSdf::new(parts, 3).distance(p)
-}
-
-/// True when the mesh is closed: every edge is shared by exactly two triangles. Vertices at the
-/// same position count as one (mesh files often repeat them per triangle).
-pub fn is_closed(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> bool {
-    use std::collections::HashMap;
-    if triangles.is_empty() {
-        return false;
-    }
-    let mut canon: HashMap<[u64; 3], u32> = HashMap::new();
-    let ids: Vec<u32> = vertices
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-            *canon.entry(key).or_insert(i as u32)
-        })
-        .collect();
-    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
-    for t in triangles {
-        if t.iter().any(|&i| i as usize >= vertices.len()) {
-            return false;
-        }
-        for e in 0..3 {
-            let (a, b) = (ids[t[e] as usize], ids[t[(e + 1) % 3] as usize]);
-            if a == b {
-                continue; // degenerate edge
-            }
-            *edges.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-        }
-    }
-    edges.values().all(|&n| n == 2)
 }
 
 /// Signed distance to a link's geometry, prepared once for many queries.
@@ -224,74 +198,9 @@ fn box_distance(half: &Vector3<f64>, q: &Vector3<f64>) -> f64 {
     d.map(|x| x.max(0.0)).norm() + d.max().min(0.0)
 }
 
-fn validate_part(part: &Part) -> Result<(), String> {
-    let positive = |name: &str, x: f64| {
-        if x.is_finite() && x > 0.0 {
-            Ok(())
-        } else {
-            Err(format!("{name} must be positive and finite, got {x}"))
-        }
-    };
-    match &part.shape {
-        Shape::Box { size } => {
-            positive("box size x", size.x)?;
-            positive("box size y", size.y)?;
-            positive("box size z", size.z)
-        }
-        Shape::Sphere { radius } => positive("sphere radius", *radius),
-        Shape::Cylinder { radius, length } => {
-            positive("cylinder radius", *radius)?;
-            positive("cylinder length", *length)
-        }
-        Shape::Capsule { radius, length } => {
-            positive("capsule radius", *radius)?;
-            if length.is_finite() && *length >= 0.0 {
-                Ok(())
-            } else {
-                Err(format!("capsule length must be ≥ 0, got {length}"))
-            }
-        }
-        Shape::Mesh {
-            vertices,
-            triangles,
-        } => {
-            if triangles.is_empty() {
-                return Err("mesh has no triangles".into());
-            }
-            if vertices
-                .iter()
-                .any(|v| !v.coords.iter().all(|x| x.is_finite()))
-            {
-                return Err("mesh has a non-finite vertex".into());
-            }
-            if triangles
-                .iter()
-                .flatten()
-                .any(|&i| i as usize >= vertices.len())
-            {
-                return Err(format!(
-                    "mesh triangle index out of range ({} vertices)",
-                    vertices.len()
-                ));
-            }
-            Ok(())
-        }
-    }
-}
-
 /// Number of layers l = 0, 1, … with (l + ½)·r0 < band (at least one).
 fn layer_count(r0: f64, band: f64) -> usize {
     ((band / r0 - 0.5 - 1e-9).ceil().max(1.0)) as usize
-}
-
-/// What one part's sampler reports besides its points.
-#[derive(Default)]
-struct PartNotes {
-    /// Thickness (m) of a part sampled as a single layer because it is thinner than r0.
-    thin: Option<f64>,
-    /// Surface samples of a mesh that had no particle near them and were added.
-    thin_region_added: usize,
-    open: bool,
 }
 
 fn sample(
@@ -387,56 +296,5 @@ fn shape_name(shape: &Shape) -> &'static str {
         Shape::Cylinder { .. } => "cylinder",
         Shape::Capsule { .. } => "capsule",
         Shape::Mesh { .. } => "mesh",
-    }
-}
-
-/// A hash grid that keeps a point only when no kept point is closer than `min_dist`.
-struct DedupGrid {
-    cell: f64,
-    min_dist: f64,
-    cells: std::collections::HashMap<[i64; 3], Vec<Point3<f64>>>,
-}
-
-impl DedupGrid {
-    fn new(min_dist: f64) -> Self {
-        Self {
-            cell: min_dist,
-            min_dist,
-            cells: Default::default(),
-        }
-    }
-
-    fn key(&self, p: &Point3<f64>) -> [i64; 3] {
-        [0, 1, 2].map(|k| (p[k] / self.cell).floor() as i64)
-    }
-
-    fn near(&self, p: &Point3<f64>, dist: f64) -> bool {
-        let k = self.key(p);
-        let reach = (dist / self.cell).ceil() as i64;
-        for dx in -reach..=reach {
-            for dy in -reach..=reach {
-                for dz in -reach..=reach {
-                    if let Some(v) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if v.iter().any(|q| (q - p).norm_squared() < dist * dist) {
-                            return true;
-                        }
-                    }
-                }
-            }
-        }
-        false
-    }
-
-    fn insert(&mut self, p: &Point3<f64>) {
-        let k = self.key(p);
-        self.cells.entry(k).or_default().push(*p);
-    }
-
-    fn insert_if_far(&mut self, p: &Point3<f64>) -> bool {
-        if self.near(p, self.min_dist) {
-            return false;
-        }
-        self.insert(p);
-        true
     }
 }

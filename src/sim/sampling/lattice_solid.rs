@@ -11,8 +11,10 @@ use parry3d_f64::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
 use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
 use rayon::prelude::*;
 
+use super::checks::is_closed;
+use super::dedup_grid::DedupGrid;
 use super::layers_primitive::{cells, thin};
-use super::{is_closed, DedupGrid, PartNotes};
+use super::notes::PartNotes;
 
 /// What the lattice sampler needs to know about a solid. Points are 3D; a 2D solid ignores y
 /// and answers with y = 0.

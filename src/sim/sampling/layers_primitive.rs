@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Point3;
 
-use super::PartNotes;
+use super::notes::PartNotes;
 use crate::sim::geometry::Shape;
 
 /// Cells along an edge: n = round(edge / r0) ≥ 1, and their size.

@@ -5,8 +5,8 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, Point3, Vector3};
 use parry3d_f64::mass_properties::MassProperties;
 
+use super::checks::{is_closed, validate_part};
 use super::section::Section;
-use super::{is_closed, validate_part};
 use crate::sim::geometry::{MassProps, Part, Shape};
 
 /// Mass (kg), centre of mass (link frame, m) and inertia about the centre of mass (link axes,

@@ -9,9 +9,10 @@ use std::f64::consts::PI;
 
 use nalgebra::{Point3, Vector2, Vector3};
 
+use super::checks::is_closed;
 use super::lattice_solid::{sample_solid, Solid};
 use super::layers_primitive::{disc, rectangle, stadium, thin};
-use super::{is_closed, PartNotes};
+use super::notes::PartNotes;
 use crate::sim::geometry::{Part, Shape};
 
 /// Tolerance on direction cosines for "along y" and "in the x–z plane".
