@@ -5,6 +5,7 @@
 mod bodies;
 mod cylinder;
 mod fluid_core;
+mod imports;
 mod netns;
 mod node_args;
 mod node_bag;
