@@ -250,10 +250,10 @@ impl Crate {
         }
         // Longest module prefix.
         let mut k = path.len();
-        while k > 0 && !self.modules.contains_key(&path[..k].to_vec()) {
+        while k > 0 && !self.modules.contains_key(&path[..k]) {
             k -= 1;
         }
-        let file = *self.modules.get(&path[..k].to_vec())?;
+        let file = *self.modules.get(&path[..k])?;
         if k == path.len() {
             return Some(file);
         }

@@ -128,21 +128,37 @@ fn every_shipped_scene_steps_to_the_recorded_state() {
         std::fs::write(&path, text).unwrap();
         return;
     }
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let want: BTreeMap<String, u64> = text
         .lines()
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
-            let (k, v) = l.split_once(' ').unwrap_or_else(|| panic!("{REFERENCE}: bad line {l:?}"));
+            let (k, v) = l
+                .split_once(' ')
+                .unwrap_or_else(|| panic!("{REFERENCE}: bad line {l:?}"));
             (k.to_string(), u64::from_str_radix(v.trim(), 16).unwrap())
         })
         .collect();
     let differ: Vec<String> = got
         .iter()
         .filter(|(k, v)| want.get(*k) != Some(v))
-        .map(|(k, v)| format!("{k}: {v:016x} (recorded {:?})", want.get(k).map(|w| format!("{w:016x}"))))
+        .map(|(k, v)| {
+            format!(
+                "{k}: {v:016x} (recorded {:?})",
+                want.get(k).map(|w| format!("{w:016x}"))
+            )
+        })
         .collect();
-    assert!(differ.is_empty(), "state after {STEPS} steps differs:\n{}", differ.join("\n"));
-    assert_eq!(got.len(), want.len(), "scenes: {:?} vs recorded {:?}", got.keys(), want.keys());
+    assert!(
+        differ.is_empty(),
+        "state after {STEPS} steps differs:\n{}",
+        differ.join("\n")
+    );
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "scenes: {:?} vs recorded {:?}",
+        got.keys(),
+        want.keys()
+    );
 }
