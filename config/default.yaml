@@ -8,7 +8,7 @@
 # The end blade (urdf/meshes/paddle_blade.stl) is left out of the fluid here: its y = 0 cross-section
 # is a strip 0.01 m thick, thinner than the spacing, so it gets a single layer of particles, and a
 # single-layer body moving through the water trips the guard within a few steps at this spacing
-# (measured; see README "Bodies"). The arm links, 0.03 m thick, are the paddle.
+# (measured). The arm links, 0.03 m thick, are the paddle.
 dim: 2
 fluid:
   spacing: 0.008
@@ -44,6 +44,6 @@ bodies:
     joints: {shoulder: 2.1708, elbow: -0.5}
     joint_motion:
       shoulder: {amplitude: 0.6, frequency: 0.5, phase: -1.5708}
-# Solid-induced turbulence (paper Sec. IV) behind the arm, with the defaults of README "Turbulence".
+# Solid-induced turbulence (paper Sec. IV) behind the arm, with the defaults of docs/scenes.md.
 turbulence:
   enabled: true

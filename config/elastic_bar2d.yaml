@@ -3,11 +3,10 @@
 # −90°), its top 0.03 m pinned to a drive that tows it along +x at 0.5 m/s through a pool 0.8 m
 # long with water 0.3 m deep under gravity; the rest of the bar is shape-matched (one cluster)
 # and bends behind the towed top. Table I (2D): r0 = 0.008 m, h = 0.016 m, μ = 0.6 Pa·s; Δt =
-# 0.001 s (the largest step; CFL 0.4 below it), half Table I's. At 0.002 s the guard tripped at
-# step 21 (measured 2026-12-14; the bar is 2.5 r0 thick and light); since the pressure solve
-# moves the bar's particles the whole 1 s runs at 0.002 s (measured 2026-12-17, 10.1 ms/step),
-# but the step stays at 0.001 s: α is a fraction per step (eq. 9), and at 0.002 s the same α
-# makes the bar a quarter as stiff (config/propeller2d.yaml). Turbulence on (fluid_bench --turbulence off for Fig. 1 a). The run lasts 1 s.
+# 0.001 s (the largest step; CFL 0.4 below it), half Table I's. The whole 1 s also runs at
+# 0.002 s (10.1 ms/step), but the step stays at 0.001 s: α is a fraction per step (eq. 9), and
+# at 0.002 s the same α makes the bar a quarter as stiff (config/propeller2d.yaml). Turbulence
+# on (fluid_bench --turbulence off for Fig. 1 a). The run lasts 1 s.
 dim: 2
 fluid:
   spacing: 0.008

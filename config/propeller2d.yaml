@@ -6,14 +6,11 @@
 # paper's eq. 8-9, α = 0.1: soft), the particles of the hub (|x|, |z| ≤ 0.021 m in the link
 # frame) pinned to its fixed drive, so the blades flex in the stream. Tank as
 # config/cube_flow2d.yaml (0.8 m periodic along x, 0.48 m across), the stream at 0.5 m/s.
-# Measured (fluid_bench propeller2d, 2026-12-14): stable for the whole 1 s. At Δt = 0.002 s the
-# guard trips at step 23 (0.5 m/s) and step 14 (1 m/s), and also with the propeller rigid
-# (kind: fixed, step 10 at 1 m/s): the blades are thinner than r0 (0.0064 m in the section).
-# 1 m/s runs 1 s at Δt = 0.0005 s. Since the pressure solve moves the blades' particles, the whole
-# 1 s at 0.5 m/s runs at Δt = 0.002 s (measured 2026-12-17, 6.6 ms/step), but the step stays at
-# 0.001 s: α is a fraction per step (eq. 9), so at 0.002 s the same α makes the blades a quarter
-# as stiff. Coarsened to 2,600 fluid particles their largest deformation is 4.9 mm after 20 ms
-# and 5.9 mm after 40 ms at 0.002 s, against 3.5 and 0.9 mm at 0.001 s.
+# Measured (fluid_bench propeller2d): stable for the whole 1 s; 1 m/s runs 1 s at Δt = 0.0005 s.
+# The whole 1 s at 0.5 m/s also runs at Δt = 0.002 s (6.6 ms/step), but the step stays at 0.001 s:
+# α is a fraction per step (eq. 9), so at 0.002 s the same α makes the blades a quarter as stiff.
+# Coarsened to 2,600 fluid particles their largest deformation is 4.9 mm after 20 ms and 5.9 mm
+# after 40 ms at 0.002 s, against 3.5 and 0.9 mm at 0.001 s.
 dim: 2
 fluid:
   spacing: 0.008

@@ -1,7 +1,7 @@
 # No leak: a plate one particle spacing thick (urdf/paddle_thin.urdf), face-on to its motion,
 # towed at 2 m/s for 1 s through water in a tank periodic along the tow (x). No fluid particle
 # may change side of the plate's mid-plane inside its outline. η = 0.5%: none leaks, in 37 ms per
-# step against 74 ms at 0.1% (measured 2026-12-17, 2 threads).
+# step against 74 ms at 0.1% (2 threads).
 dim: 3
 fluid:
   spacing: 0.01

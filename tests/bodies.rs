@@ -1,6 +1,6 @@
-//! Bodies from URDF (issue: "Bodies from URDF ..."): Archimedes, the floating block of Qiu et al.
-//! 2017, a floating sphere, a sinking box, no leak through a towed plate, thread independence of
-//! the wrenches, a pinned elastic bar in a stream, and the scene errors bodies can cause.
+//! Bodies from URDF: Archimedes, the floating block of Qiu et al. 2017, a floating sphere, a
+//! sinking box, no leak through a towed plate, thread independence of the wrenches, a pinned
+//! elastic bar in a stream, and the scene errors bodies can cause.
 
 use crate::util::{field, pool, run_case, set};
 use fluid_node::cases::{self, Case, Measure, RunOptions};
@@ -123,13 +123,13 @@ bodies:
     series
 }
 
-/// Qiu et al. 2017's experiment (../shared/reference/floating_block_qiu_2017_experiment.csv):
+/// Qiu et al. 2017's experiment (Math. Probl. Eng. 2017, Sec. 3.3, its digitized height curve):
 /// released from the floor, the block rises, overshoots and oscillates. The block starts two
 /// particle spacings (2.4 mm) above the floor: with no fluid under it, no pressure can act on
 /// its underside and it would stay pressed to the floor (the experiment's block has a water film
-/// under it). Measured 2026-12-18 (2 threads): first peak at 0.543 s at 42.8 mm (the
-/// experiment: 0.37 s, 51 mm), mean 41.8 mm, period 0.386 s; with 2 r0 and eq. 5 a
-/// one-particle film never lifts off, a two-particle film trips the guard while settling.
+/// under it). Measured with 2 threads: first peak at 0.543 s at 42.8 mm (the experiment:
+/// 0.37 s, 51 mm), mean 41.8 mm, period 0.386 s; with 2 r0 and eq. 5 a one-particle film never
+/// lifts off, a two-particle film trips the guard while settling.
 ///
 /// Why the first peak cannot pass in 2D: 2D potential flow of this scene
 /// (tests/reference/floating_block_potential_flow.py `rise`: inviscid, linear free surface,
@@ -147,7 +147,7 @@ bodies:
 /// first overshoot; released above the surface the heave is lightly damped
 /// (`floating_block_heave_matches_2d_potential_flow`).
 #[test]
-#[ignore = "fails: first peak at 0.543 s against 0.37 ± 0.037 s (mean 41.8 mm and period 0.386 s pass); 2D potential flow is still at 36.9 mm and rising at 0.37 s, so no 2D model can pass it; issue 3 is blocked on it"]
+#[ignore = "fails: first peak at 0.543 s against 0.37 ± 0.037 s (mean 41.8 mm and period 0.386 s pass); 2D potential flow is still at 36.9 mm and rising at 0.37 s, so no 2D model can pass it"]
 fn floating_block_qiu_2017() {
     let series = floating_block(0.0144, 1.5);
     let mean: f64 = {
@@ -182,11 +182,11 @@ fn floating_block_qiu_2017() {
 /// above the water), against 2D potential flow of the tank
 /// (tests/reference/floating_block_potential_flow.py `heave`, linearised about the floating
 /// position): maxima at 0.194 and 0.587 s (period 0.393 s), undamped, as the tank's walls send
-/// every wave back. Period within 10% (the issue's tolerance for the experiment's period).
+/// every wave back. Period within 10% (as `floating_block_qiu_2017` allows the experiment's).
 /// Damping: the experiment's ratio is about ζ = 0.055 (its second trough to peak, 36.4 → 48.8
 /// mm after a swing of 14.8 mm); at most twice that, ζ ≤ 0.11, is a swing ratio over one
-/// period of at least exp(−2π·0.11) = 0.50. Measured 2026-12-18: maxima at 0.20 and 0.60 s
-/// (44.8 and 44.4 mm), minimum 40.6 mm, swing ratio 0.79 (ζ ≈ 0.04).
+/// period of at least exp(−2π·0.11) = 0.50. Measured: maxima at 0.20 and 0.60 s (44.8 and
+/// 44.4 mm), minimum 40.6 mm, swing ratio 0.79 (ζ ≈ 0.04).
 #[test]
 fn floating_block_heave_matches_2d_potential_flow() {
     let z0 = 0.040;
@@ -300,8 +300,8 @@ bodies:
 /// arrangement in proportion to the pressure: it was the same for μ = 0, 10⁻³ and 10⁻², for
 /// η = 0.0003 and 0.001, with or without side walls, halved with half gravity, and with no
 /// gravity a uniform 1400 Pa gave 2–4 N/m where 0 Pa gave 0.05–0.2. A wider kernel has less
-/// of it (2026-12-18, held − moving by support in r0: 2 → 2.89 N/m, 2.5 → 1.16, 2.75 → 0.70,
-/// 3 → 1.97). So the scene runs with `solver.gradient_correction`, which removes the residue
+/// of it (held − moving by support in r0: 2 → 2.89 N/m, 2.5 → 1.16, 2.75 → 0.70, 3 → 1.97).
+/// So the scene runs with `solver.gradient_correction`, which removes the residue
 /// (see `sim::pressure::gradient_correction`): measured 11.455 N/m moving against 11.493 held
 /// (at η = 0.001, 11.480 against 11.469, in 30 s instead of 16).
 #[test]
@@ -479,10 +479,10 @@ bodies:
     assert!(amp(&late) < amp(&early), "heave amplitude not decreasing");
 }
 
-/// Δt ≤ 0.5 ms at CFL 0.1 (measured 2026-12-17): the water squeezed out from under the landing
-/// box runs at 5 m/s along the floor through a gap of one or two particles, and at CFL 0.2
-/// (0.4) the guard trips at t = 0.54 s (0.55 s) as the box lands; at Δt ≤ 1 ms the sloshing
-/// after the landing throws a particle out of the tank's corner at t = 1.04 s.
+/// Δt ≤ 0.5 ms at CFL 0.1: the water squeezed out from under the landing box runs at 5 m/s
+/// along the floor through a gap of one or two particles, and at CFL 0.2 (0.4) the guard trips
+/// at t = 0.54 s (0.55 s) as the box lands; at Δt ≤ 1 ms the sloshing after the landing throws
+/// a particle out of the tank's corner at t = 1.04 s.
 #[test]
 fn dense_box_sinks_and_rests_on_the_floor() {
     let yaml = "dim: 2

@@ -1,9 +1,9 @@
-//! Flow past a circular cylinder (issue 7, item 3): the `cylinder2d` case. The goals (St within
-//! 8%, Cd within 15% at D = 20 r0 over ≥ 10 shedding cycles) take about 13 minutes per Reynolds
-//! number on 2 cores; `fluid_bench cylinder2d` measures them and the README gives the figures.
-//! Here, in the test budget: the drive that holds the periodic stream conserves momentum exactly
-//! as it should, and the drag at half the resolution, over the first 3 s, lies within the goal
-//! of the 2D literature at Re = 100.
+//! Flow past a circular cylinder: the `cylinder2d` case. The goals (St within 8%, Cd within 15% at
+//! D = 20 r0 over ≥ 10 shedding cycles) take about 13 minutes per Reynolds number on 2 cores;
+//! `fluid_bench cylinder2d` measures them and VALIDATION.md gives the figures. Here, in the test
+//! budget: the drive that holds the periodic stream conserves momentum exactly as it should, and
+//! the drag at half the resolution, over the first 3 s, lies within the goal of the 2D literature
+//! at Re = 100.
 
 use crate::util::{field, pool, run_case, set};
 use fluid_node::cases::{self, RunOptions};

@@ -1,5 +1,5 @@
-//! The PCISPH fluid core (issue: "PCISPH fluid core in 2D and 3D ..."): hydrostatics, the dam
-//! break against Martin & Moyce 1952, stability against WCSPH, thread independence.
+//! The PCISPH fluid core: hydrostatics, the dam break against Martin & Moyce 1952, stability
+//! against WCSPH, thread independence.
 
 use crate::util::{field, pool, run_case, set};
 use fluid_node::analysis::reference::{
@@ -45,8 +45,8 @@ fn hydrostatic_tank_3d() {
 }
 
 /// The gradient-corrected pressure force (`solver.gradient_correction`, for slow bodies) holds
-/// the same hydrostatic tank to the same tolerances (measured 2026-12-18: bins 0.025, floor
-/// 0.20%, walls 1.5e-4, compression 0.00099).
+/// the same hydrostatic tank to the same tolerances (measured: bins 0.025, floor 0.20%, walls
+/// 1.5e-4, compression 0.00099).
 #[test]
 fn hydrostatic_tank_2d_with_gradient_correction() {
     let opts = RunOptions {
@@ -82,10 +82,9 @@ fn dambreak2d_validated() -> serde_json::Map<String, serde_json::Value> {
 
 /// Open: the surge front runs ahead of the experiment by more than the allowed delay of 0.2 in T,
 /// so the delay fitted to the front (at its bound) leaves the residual height 13% high while the
-/// unshifted height curve matches within 3%. Measured and reported in the issue's closing note;
-/// run with `cargo test --release -- --ignored`.
+/// unshifted height curve matches within 3%. Run with `cargo test --release -- --ignored`.
 #[test]
-#[ignore = "residual height error 0.131 against the goal 0.05 (0.128-0.143 between builds that differ only in float-sum order; front 0.069 passes); see the note on the fluid-core issue"]
+#[ignore = "residual height error 0.131 against the goal 0.05 (0.128-0.143 between builds that differ only in float-sum order; front 0.069 passes)"]
 fn dam_break_2d_matches_martin_moyce() {
     let case = cases::find("dambreak2d").unwrap();
     let s = case.scene(&RunOptions::default()).unwrap();
@@ -103,8 +102,8 @@ fn dam_break_2d_matches_martin_moyce() {
     );
 }
 
-/// The part of the dam-break comparison that holds today: the surge front within 10% after the
-/// fitted delay, with the mean compression within η throughout.
+/// The part of the dam-break comparison that holds: the surge front within 10% after the fitted
+/// delay, with the mean compression within η throughout.
 #[test]
 fn dam_break_2d_surge_front_within_ten_percent() {
     let out = dambreak2d_validated();
@@ -331,9 +330,9 @@ fn pcisph_stops_at_max_iterations_and_says_so() {
 }
 
 /// A deep tank at a loose tolerance: with 3 iterations a step the column falls until its mean
-/// compression reaches η = 0.3%; the solves then need tens of iterations. Before a solve that
-/// reaches the limit returned the pressure of its lowest error, one of them carried a growing
-/// mode (its error 0.328% after 40 iterations, 1.66% at the limit of 100) whose pressure
+/// compression reaches η = 0.3%; the solves then need tens of iterations. A solve that reaches
+/// the limit returns the pressure of its lowest error: the last iterate of one of them carried a
+/// growing mode (its error 0.328% after 40 iterations, 1.66% at the limit of 100) whose pressure
 /// tripped the guard at step 42. (This tank is 62.5 spacings wide, so a column is removed at
 /// the right wall; 63 wide, it held.)
 #[test]
@@ -366,8 +365,8 @@ settle: {time: 0.3, damping: 5.0}
     assert!(last <= 2.0 * 0.003, "mean compression {last}");
 }
 
-/// 2D Taylor–Green vortex in a periodic box (../shared/reference/taylor_green_2d_analytic.csv):
-/// the kinetic energy decays as exp(−4νk²t), k = 2π/L. Fits ln KE against t over 0 < t < 2 L/U.
+/// 2D Taylor–Green vortex in a periodic box (the analytic Navier–Stokes solution): the kinetic
+/// energy decays as exp(−4νk²t), k = 2π/L. Fits ln KE against t over 0 < t < 2 L/U.
 /// L = 0.2 m, U = 0.1 m/s, 50 particles per L, Re = UL/ν = 100, p_b = ρU². Returns (measured
 /// rate, analytic rate), 1/s.
 fn taylor_green_decay(eta: f64) -> (f64, f64) {
@@ -417,10 +416,10 @@ fn taylor_green_decay(eta: f64) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "measured 2.3x the viscous decay rate (1.78 against 0.79 1/s at eta 0.02; 1.41, 1.8x, at eta 0.001, 2026-12-18); with gradient_correction 1.39 at eta 0.02 and a guard trip at 0.001"]
+#[ignore = "measured 2.3x the viscous decay rate (1.78 against 0.79 1/s at eta 0.02; 1.41, 1.8x, at eta 0.001); with gradient_correction 1.39 at eta 0.02 and a guard trip at 0.001"]
 fn taylor_green_2d_decays_at_the_viscous_rate() {
-    // Tolerance from ../shared/reference/README.md (decay rate within 5-10% for PCISPH with
-    // Morris viscosity at 50-100 particles per L).
+    // Tolerance: decay rate within 5-10% for PCISPH with Morris viscosity at 50-100 particles
+    // per L (a judgement; no SPH paper gives a figure).
     let (measured, analytic) = taylor_green_decay(0.02);
     assert!(
         (measured / analytic - 1.0).abs() <= 0.10,

@@ -1,7 +1,6 @@
-//! The node's command line and parameters (issue 5 items 1-2, issue 6 parameters): every
-//! `--ros-args` form, params files (precedence, `/**` and namespaces, nested maps), typing and
-//! range checks, each malformed input's error, and the `fluid_node` binary's `--help` and exit
-//! codes.
+//! The node's command line and parameters: every `--ros-args` form, params files (precedence,
+//! `/**` and namespaces, nested maps), typing and range checks, each malformed input's error, and
+//! the `fluid_node` binary's `--help` and exit codes.
 
 use fluid_node::ros::args::{parse_command_line, Command, LogLevel, Remap, RosArgs};
 use fluid_node::ros::param_table::{self, is_node_name, NODE_PREFIXES, PARAMS};
@@ -218,7 +217,7 @@ fn node_args_values_are_typed_as_yaml() {
     );
 }
 
-/// The cases of the hand-written parser this module replaced (src/main.rs).
+/// Command lines that must keep their meaning: the cases of the node's first, hand-written parser.
 #[test]
 fn node_args_old_main_cases() {
     let c = config(&[

@@ -1,5 +1,5 @@
-//! The node's bags (issue 6), checked by independent readers: Python `mcap` + `mcap-ros2-support`
-//! and `rosbags` (tests/peers/read_bag.py) decode every message of a recorded bag, split in parts,
+//! The node's bags, checked by independent readers: Python `mcap` + `mcap-ros2-support` and
+//! `rosbags` (tests/peers/read_bag.py) decode every message of a recorded bag, split in parts,
 //! after SIGINT and after kill -9 plus `fluid_node bag recover`; a replayed bag gives the same
 //! output bag for one and two threads; an unwritable path is a clear error.
 //!
@@ -510,7 +510,7 @@ fn bag_unwritable_or_existing_path_is_a_clear_error() {
 /// The bag is flushed once per wall second, so whether the disk fills mid-run or only at the
 /// final flush depends on the machine's speed. 1.2 s of this scene is a 2.7 MB bag: the first
 /// flush fits in 1 MB and the disk fills before the last one on any machine that needs more than
-/// 2.7 s of wall time for it (this 2-core VM needs about 6 s). With 0.6 s (1.3 MB) a fast CI run
+/// 2.7 s of wall time for it (a 2-core VM needs about 6 s). With 0.6 s (1.3 MB) a fast CI run
 /// flushed 0.98 MB and filled the disk only when finishing, so no "goes on" warning.
 #[test]
 fn bag_full_disk_is_a_warning_and_loses_nothing_flushed() {

@@ -1,7 +1,7 @@
-//! The node on the DDS graph, checked by an independent client (issue 5): a Python Cyclone DDS
-//! peer (tests/peers/ros_peer.py) decodes ~/points, a wrench, /tf and /clock, commands the arm
-//! through /joint_states and ~/base/pose, and sends bad input; SIGINT and SIGTERM must stop the
-//! node cleanly within 2 s.
+//! The node on the DDS graph, checked by an independent client: a Python Cyclone DDS peer
+//! (tests/peers/ros_peer.py) decodes ~/points, a wrench, /tf and /clock, commands the arm through
+//! /joint_states and ~/base/pose, and sends bad input; SIGINT and SIGTERM must stop the node
+//! cleanly within 2 s.
 //!
 //! Every DDS process runs inside one private network namespace (`unshare -n`, or `unshare -rn`
 //! without root) with only loopback up, so no packet reaches a real network. Where neither is
@@ -99,7 +99,7 @@ fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
     assert!(value(&stdout, "sigterm_ms") < 2000, "SIGTERM took too long");
     assert!(term_log.contains("stopped by signal"), "{term_log}");
     // The bags of both runs are complete, and the first holds every input the peer sent,
-    // rejected ones included (issue 6 item 1).
+    // rejected ones included.
     let int = fluid_node::bag::read_messages(&bags.join("int")).expect("SIGINT bag reads");
     fluid_node::bag::read_messages(&bags.join("term")).expect("SIGTERM bag reads");
     assert!(bags.join("int/metadata.yaml").is_file() && bags.join("term/metadata.yaml").is_file());

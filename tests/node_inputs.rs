@@ -1,5 +1,5 @@
-//! Commands from outside (issue 5 item 3) on the default scene, without DDS: the rig follows
-//! joint and pose targets at the speed limit and the fluid stays well-behaved.
+//! Commands from outside on the default scene, without DDS: the rig follows joint and pose
+//! targets at the speed limit and the fluid stays well-behaved.
 
 use fluid_node::scene::{build_dim, embedded, Scene};
 use fluid_node::sim::world::World;

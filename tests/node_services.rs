@@ -118,7 +118,7 @@ fn check_services() {
         )
         .unwrap();
     // Simulated time from a wrench's stamp: ros2-client's own node already holds a /clock
-    // reader typed builtin_interfaces/Time (../shared/ROS.md B6), so a second reader of the
+    // reader typed builtin_interfaces/Time (ros2-client's src/node.rs), so a second reader of the
     // standard rosgraph_msgs/Clock cannot be made in this process.
     let clock_topic = node
         .create_topic(

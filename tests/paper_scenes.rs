@@ -1,9 +1,9 @@
-//! The paper's scenes as cases (issue 7, item 4): `propeller2d` (Fig. 6), `dolphin3d` (Fig. 7),
-//! `elastic_bar2d` and `elastic_bar3d` (Fig. 1 a and c). Smoke tests: each case builds from its
-//! config, runs a handful of steps at a reduced resolution on 2 threads, and keeps the state
-//! finite with its bodies doing what the scene scripts (a hub held, a path followed, a bar towed
-//! by its top). How long each scene stays stable at full resolution is measured with
-//! `fluid_bench` and reported in the README, not asserted here.
+//! The paper's scenes as cases: `propeller2d` (Fig. 6), `dolphin3d` (Fig. 7), `elastic_bar2d` and
+//! `elastic_bar3d` (Fig. 1 a and c). Smoke tests: each case builds from its config, runs a handful
+//! of steps at a reduced resolution on 2 threads, and keeps the state finite with its bodies doing
+//! what the scene scripts (a hub held, a path followed, a bar towed by its top). How long each
+//! scene stays stable at full resolution is measured with `fluid_bench` and reported in
+//! docs/benchmarks.md, not asserted here.
 
 use crate::util::{field, pool, run_case};
 use fluid_node::cases::{self, RunOptions};

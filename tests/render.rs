@@ -1,7 +1,7 @@
-//! `fluid_node render` (issue 7 item 5) on small synthetic bags: a 2D patch of strong vorticity
-//! on the left, a patch of none on the right, and a square body. Frames, contact sheets and
-//! side-by-side sheets are checked pixel by pixel where the particles are, through the library
-//! and once through the binary (which reads files only: no DDS).
+//! `fluid_node render` on small synthetic bags: a 2D patch of strong vorticity on the left, a
+//! patch of none on the right, and a square body. Frames, contact sheets and side-by-side sheets
+//! are checked pixel by pixel where the particles are, through the library and once through the
+//! binary (which reads files only: no DDS).
 
 use crate::netns::scratch;
 use fluid_node::bag::{BagWriter, Provenance, Qos, TopicSpec};

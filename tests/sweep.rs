@@ -1,7 +1,7 @@
-//! `fluid_bench sweep --quick` (issue 7, item 1): the whole pipeline on small cells, through the
-//! binary's command line. Checks the CSV against the spec, every chart file, the Pareto front and
-//! the scaling fit recomputed here from the CSV, and that every stability cell is classified
-//! consistently with its own figures.
+//! `fluid_bench sweep --quick`: the whole pipeline on small cells, through the binary's command
+//! line. Checks the CSV against the spec, every chart file, the Pareto front and the scaling fit
+//! recomputed here from the CSV, and that every stability cell is classified consistently with its
+//! own figures.
 
 use fluid_node::sweep::spec::{Spec, QUICK};
 use std::collections::BTreeMap;

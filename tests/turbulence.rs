@@ -1,6 +1,6 @@
-//! Solid-induced turbulence (issue 4, the paper's Sec. IV): eq. 13 against a brute-force sum,
-//! the dissipation factor, PSE diffusion of a Lamb–Oseen vortex, where separation happens, that
-//! the wake is behind the body, that it dies away after the body stops, and a 10 s stability run.
+//! Solid-induced turbulence (the paper's Sec. IV): eq. 13 against a brute-force sum, the
+//! dissipation factor, PSE diffusion of a Lamb–Oseen vortex, where separation happens, that the
+//! wake is behind the body, that it dies away after the body stops, and a 10 s stability run.
 
 use crate::util::{field, pool, set};
 use fluid_node::cases::{self, Case, Measure, RunOptions};
@@ -391,7 +391,7 @@ turbulence: {beta: 0.04, production: false, biot_savart: false, diffusion: false
     assert!(worst < 1e-6, "factor off by {worst}");
 }
 
-/// PSE (eq. 15) on a 2D Lamb–Oseen vortex (../shared/reference/lamb_oseen_analytic.csv): particles
+/// PSE (eq. 15) on a 2D Lamb–Oseen vortex (the analytic solution of viscous diffusion): particles
 /// frozen on a square lattice, h = 2 r0, every other stage off. With r_c² := Σ V ω r² / Σ V ω,
 /// r_c(0) = 5 r0 and a domain radius ≥ 5 r_c(end), r_c² grows with slope 4ν within 10% and the
 /// circulation Σ V ω is kept within 1%.
@@ -763,7 +763,7 @@ fn crossing_the_periodic_seam_resets_the_turbulence_state() {
 }
 
 /// `fluid_bench --turbulence compare` runs the case off then on and prints the cost ratio
-/// (issue 4's goal on cube_flow3d: on costs at most 35% over off).
+/// (the goal on cube_flow3d: on costs at most 35% over off).
 #[test]
 fn bench_compare_prints_the_turbulence_cost_ratio() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_fluid_bench"))

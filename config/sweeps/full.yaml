@@ -1,4 +1,4 @@
-# The full sweeps of issue 7, item 1 (hours on 2 cores):
+# The full sweeps (hours on 2 cores):
 #   cargo run --release --bin fluid_bench -- sweep config/sweeps/full.yaml --out sweep-full
 # Writes sweep-full/runs.csv (one row per run), the charts (PNG and SVG) and summary.json.
 # A spec may hold any of the three studies; copy this file and cut it down to run one.

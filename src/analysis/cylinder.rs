@@ -1,6 +1,6 @@
 //! Flow past a circular cylinder: drag coefficient and Strouhal number from the body's force
-//! history, against the 2D numerical literature (../shared/reference/
-//! cylinder_circular_2d_numerical_literature.csv).
+//! history, against the 2D numerical literature (the in-repo copy
+//! src/analysis/cylinder_circular_2d_numerical_literature.csv).
 //!
 //! Cd = 2F_x/(ρU²D·depth) averaged over the measuring window; St = f·D/U with f the peak of the
 //! lift's spectrum (Hann window, zero-padded FFT, parabolic interpolation of the peak bin, so that

@@ -1,4 +1,4 @@
-//! Reference data built into the binary (copies of ../shared/reference, sources in each file's
+//! Reference data built into the binary (copies of published tables, sources in each file's
 //! header; a test checks the copies against the originals when those are present).
 
 /// Martin & Moyce 1952, surge front: (T = t·sqrt(2g/a), Z = x/a).

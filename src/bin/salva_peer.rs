@@ -1,5 +1,5 @@
 //! salva_peer: the `dambreak3d` case run with the salva3d crate's DFSPH, for the side-by-side
-//! table of tests/peers/sph_peers.sh (issue 7, item 2). Built only with `--features peers`.
+//! table of tests/peers/sph_peers.sh. Built only with `--features peers`.
 //!
 //! The scene is fluid-node's own: `config/dambreak3d.yaml` with `--particles` applied as
 //! `fluid_bench` applies it, built by fluid-node, and its fluid and wall particle positions handed

@@ -1,4 +1,4 @@
-//! Pictures of recorded runs (issue 7 item 5): `fluid_node render` turns the fluid and body
+//! Pictures of recorded runs: `fluid_node render` turns the fluid and body
 //! clouds of one bag into PNG frames and a contact sheet, or two or more bags (turbulence off /
 //! on, dissipation off / on) into side-by-side frames and sheets at matching simulated times.
 //! Particles are splatted as discs coloured by |ω| from blue (0) through yellow to red (large),

@@ -1,4 +1,4 @@
-"""Independent readers of a fluid_node bag (issue 6): decodes every message with
+"""Independent readers of a fluid_node bag: decodes every message with
 
   - `mcap` + `mcap-ros2-support` (each .mcap part, schemas from the file), and
   - `rosbags` with its standard ROS 2 Jazzy typestore (the bag directory through metadata.yaml,

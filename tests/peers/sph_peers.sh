@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peers side by side (issue 7, item 2): fluid-node PCISPH, SPlisHSPlasH 2.19 (PyPI pysplishsplash)
+# Peers side by side: fluid-node PCISPH, SPlisHSPlasH 2.19 (PyPI pysplishsplash)
 # PCISPH and DFSPH, and salva3d DFSPH on the identical dambreak3d scene (config/dambreak3d.yaml),
 # at 24,000 and 98,304 fluid particles, equal threads; prints a table of ms per step,
 # iterations, measured mean compression and worst particle, peak memory and fluid-node / peer.

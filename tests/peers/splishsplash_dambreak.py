@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """fluid-node's `dambreak3d` scene run with SPlisHSPlasH (PyPI `pysplishsplash`), headless.
 
-Part of tests/peers/sph_peers.sh (issue 7, item 2); not part of the test suite. Reads
+Part of tests/peers/sph_peers.sh; not part of the test suite. Reads
 config/dambreak3d.yaml and writes the matching SPlisHSPlasH scene:
 
 * particleRadius = spacing / 2 (support radius 4 r = fluid-node's h = 2 spacing, cubic spline);
