@@ -125,20 +125,20 @@ fn stream_3d_overrides() -> (String, Vec<(String, String)>) {
     )
 }
 
-/// Table I's Δt = 2 ms, fixed (the 1 m/s stream's CFL limit would lie near it).
-fn stream_2d_overrides() -> Vec<(String, String)> {
-    vec![set("time.dt", "0.002"), set("time.cfl", "null")]
-}
-
-/// 150 steps of Δt = 2 ms (3 body lengths) of the 1 m/s stream past the square (cube_flow2d with
-/// its background pressure of 4ρU²).
-#[test]
-fn separation_geometry_square_2d() {
-    let mut w = world_from(
+/// The 1 m/s stream past the square (cube_flow2d with its background pressure of 4ρU²) at
+/// Table I's Δt = 2 ms, fixed (the stream's CFL limit would lie near it).
+fn square_stream_2d() -> AnyWorld {
+    world_from(
         "cube_flow2d",
         &stream_yaml("cube_flow2d", 1.0),
-        &stream_2d_overrides(),
-    );
+        &[set("time.dt", "0.002"), set("time.cfl", "null")],
+    )
+}
+
+/// 150 steps of Δt = 2 ms (3 body lengths) of the 1 m/s stream past the square.
+#[test]
+fn separation_geometry_square_2d() {
+    let mut w = square_stream_2d();
     let AnyWorld::D2(w) = &mut w else { panic!() };
     pool(2).install(|| check_separation(w, 150, "square 2D"));
 }
@@ -520,11 +520,7 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
 
 #[test]
 fn wake_is_behind_not_ahead_2d() {
-    let mut any = world_from(
-        "cube_flow2d",
-        &stream_yaml("cube_flow2d", 1.0),
-        &stream_2d_overrides(),
-    );
+    let mut any = square_stream_2d();
     let AnyWorld::D2(w) = &mut any else { panic!() };
     let f = pool(2).install(|| wake_after_three_lengths(w, "square 2D"));
     assert!(f >= 0.95, "wake_fraction {f} < 0.95");
