@@ -1,6 +1,6 @@
-//! Solid-induced turbulence (issue 4, the paper's Sec. IV): eq. 13 against a brute-force sum,
-//! the dissipation factor, PSE diffusion of a Lamb–Oseen vortex, where separation happens, that
-//! the wake is behind the body, that it dies away after the body stops, and a 10 s stability run.
+//! Solid-induced turbulence (the paper's Sec. IV): eq. 13 against a brute-force sum, the
+//! dissipation factor, PSE diffusion of a Lamb–Oseen vortex, where separation happens, that the
+//! wake is behind the body, that it dies away after the body stops, and a 10 s stability run.
 
 use crate::util::{field, pool, set};
 use fluid_node::cases::{self, Case, Measure, RunOptions};
@@ -125,20 +125,20 @@ fn stream_3d_overrides() -> (String, Vec<(String, String)>) {
     )
 }
 
-/// Table I's Δt = 2 ms, fixed (the 1 m/s stream's CFL limit would lie near it).
-fn stream_2d_overrides() -> Vec<(String, String)> {
-    vec![set("time.dt", "0.002"), set("time.cfl", "null")]
-}
-
-/// 150 steps of Δt = 2 ms (3 body lengths) of the 1 m/s stream past the square (cube_flow2d with
-/// its background pressure of 4ρU²).
-#[test]
-fn separation_geometry_square_2d() {
-    let mut w = world_from(
+/// The 1 m/s stream past the square (cube_flow2d with its background pressure of 4ρU²) at
+/// Table I's Δt = 2 ms, fixed (the stream's CFL limit would lie near it).
+fn square_stream_2d() -> AnyWorld {
+    world_from(
         "cube_flow2d",
         &stream_yaml("cube_flow2d", 1.0),
-        &stream_2d_overrides(),
-    );
+        &[set("time.dt", "0.002"), set("time.cfl", "null")],
+    )
+}
+
+/// 150 steps of Δt = 2 ms (3 body lengths) of the 1 m/s stream past the square.
+#[test]
+fn separation_geometry_square_2d() {
+    let mut w = square_stream_2d();
     let AnyWorld::D2(w) = &mut w else { panic!() };
     pool(2).install(|| check_separation(w, 150, "square 2D"));
 }
@@ -391,7 +391,7 @@ turbulence: {beta: 0.04, production: false, biot_savart: false, diffusion: false
     assert!(worst < 1e-6, "factor off by {worst}");
 }
 
-/// PSE (eq. 15) on a 2D Lamb–Oseen vortex (../shared/reference/lamb_oseen_analytic.csv): particles
+/// PSE (eq. 15) on a 2D Lamb–Oseen vortex (the analytic solution of viscous diffusion): particles
 /// frozen on a square lattice, h = 2 r0, every other stage off. With r_c² := Σ V ω r² / Σ V ω,
 /// r_c(0) = 5 r0 and a domain radius ≥ 5 r_c(end), r_c² grows with slope 4ν within 10% and the
 /// circulation Σ V ω is kept within 1%.
@@ -520,11 +520,7 @@ fn wake_after_three_lengths<const D: usize>(w: &mut World<D>, what: &str) -> f64
 
 #[test]
 fn wake_is_behind_not_ahead_2d() {
-    let mut any = world_from(
-        "cube_flow2d",
-        &stream_yaml("cube_flow2d", 1.0),
-        &stream_2d_overrides(),
-    );
+    let mut any = square_stream_2d();
     let AnyWorld::D2(w) = &mut any else { panic!() };
     let f = pool(2).install(|| wake_after_three_lengths(w, "square 2D"));
     assert!(f >= 0.95, "wake_fraction {f} < 0.95");
@@ -763,7 +759,7 @@ fn crossing_the_periodic_seam_resets_the_turbulence_state() {
 }
 
 /// `fluid_bench --turbulence compare` runs the case off then on and prints the cost ratio
-/// (issue 4's goal on cube_flow3d: on costs at most 35% over off).
+/// (the goal on cube_flow3d: on costs at most 35% over off).
 #[test]
 fn bench_compare_prints_the_turbulence_cost_ratio() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_fluid_bench"))
