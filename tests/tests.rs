@@ -4,6 +4,7 @@
 
 mod bodies;
 mod cylinder;
+mod docs;
 mod fluid_core;
 mod netns;
 mod node_args;
