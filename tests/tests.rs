@@ -6,6 +6,7 @@ mod bodies;
 mod cylinder;
 mod docs;
 mod fluid_core;
+mod imports;
 mod netns;
 mod node_args;
 mod node_bag;
