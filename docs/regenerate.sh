@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the figures under docs/ that README "Speed and accuracy" shows:
+# Regenerates the figures under docs/ that docs/benchmarks.md shows:
 #   docs/sweep/    the quick sweep's charts (fluid_bench sweep --quick; the full sweep is
 #                  `fluid_bench sweep config/sweeps/full.yaml --out DIR`, hours)
 #   docs/pictures/ a contact sheet of each paper scene, recorded by the node and drawn by

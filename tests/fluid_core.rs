@@ -117,7 +117,8 @@ fn dam_break_2d_surge_front_within_ten_percent() {
 #[test]
 fn reference_copies_match_shared_reference() {
     // The binary carries copies of the Martin & Moyce tables and the cylinder literature; they
-    // must equal the originals.
+    // must equal the originals in the project's shared reference folder, which sits beside the
+    // checkout (a missing original is a failure, not a skip).
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
     for (file, copy) in [
         (
@@ -129,17 +130,15 @@ fn reference_copies_match_shared_reference() {
             MARTIN_MOYCE_HEIGHT_CSV,
         ),
     ] {
-        match std::fs::read_to_string(dir.join(file)) {
-            Ok(original) => assert_eq!(two_columns(&original), two_columns(copy), "{file}"),
-            Err(_) => eprintln!("skipping {file}: ../shared/reference not present"),
-        }
+        let original = std::fs::read_to_string(dir.join(file))
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()));
+        assert_eq!(two_columns(&original), two_columns(copy), "{file}");
         assert!(two_columns(copy).len() >= 15, "{file} parsed");
     }
     let file = "cylinder_circular_2d_numerical_literature.csv";
-    match std::fs::read_to_string(dir.join(file)) {
-        Ok(original) => assert_eq!(original, CYLINDER_LITERATURE_CSV, "{file}"),
-        Err(_) => eprintln!("skipping {file}: ../shared/reference not present"),
-    }
+    let original = std::fs::read_to_string(dir.join(file))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()));
+    assert_eq!(original, CYLINDER_LITERATURE_CSV, "{file}");
 }
 
 #[test]
