@@ -13,11 +13,15 @@
 //! This module only parses; params files are read and matched by [`crate::ros::params`], and the
 //! values are typed and validated against the parameter table by [`crate::ros::NodeConfig`].
 
+pub use crate::ros::names::Remap;
+use crate::ros::names::{
+    is_valid_fqn, is_valid_namespace, is_valid_node_name, is_valid_param_name, is_valid_topic,
+};
 use crate::ros::params::ParamValue;
 use std::fmt;
 use std::path::PathBuf;
 
-/// The node's own name, as the issue fixes it; `-r __node:=n` renames it.
+/// The node's own name, a contract of its topics and parameters; `-r __node:=n` renames it.
 pub const NODE_NAME: &str = "fluid_node";
 /// The node's namespace unless `-r __ns:=/ns` is given.
 pub const NAMESPACE: &str = "/";
@@ -27,21 +31,12 @@ pub const NAMESPACE: &str = "/";
 pub enum Command {
     /// Run the node with these ROS arguments.
     Run(RosArgs),
-    /// `-h` / `--help`: print [`crate::ros::help_text`] and exit 0.
+    /// `-h` / `--help`: print the help text and exit 0.
     Help,
     /// `fluid_node bag info|recover ...`: the words after `bag` (parsed by `main`, run by `bag`).
     Bag(Vec<String>),
     /// `fluid_node render ...`: the arguments after `render` (parsed by `main`, run by `render`).
     Render(Vec<String>),
-}
-
-/// A remap rule `from:=to`, optionally scoped to one node (`node:from:=to`).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Remap {
-    /// The node the rule applies to; `None` = every node.
-    pub node: Option<String>,
-    pub from: String,
-    pub to: String,
 }
 
 /// A log severity as rcutils names it.
@@ -168,33 +163,6 @@ fn bad(flag: &str, arg: &str, message: impl Into<String>) -> ArgsError {
     }
 }
 
-/// A node or topic token: `[A-Za-z_][A-Za-z0-9_]*` without `__` (ROS name rules).
-pub fn is_valid_token(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !s.contains("__")
-}
-
-/// A node name: one valid token.
-pub fn is_valid_node_name(s: &str) -> bool {
-    is_valid_token(s)
-}
-
-/// A namespace: `/`, or `/` followed by valid tokens separated by `/` (no trailing `/`).
-pub fn is_valid_namespace(s: &str) -> bool {
-    s == "/" || (s.starts_with('/') && !s.ends_with('/') && s[1..].split('/').all(is_valid_token))
-}
-
-/// A parameter name: non-empty, no whitespace, no `:=`, dotted components non-empty. `/` is allowed
-/// inside a component (`qos_overrides./fluid_node/points.publisher.depth`).
-pub fn is_valid_param_name(s: &str) -> bool {
-    !s.is_empty()
-        && !s.contains(":=")
-        && !s.chars().any(|c| c.is_whitespace() || c.is_control())
-        && s.split('.').all(|p| !p.is_empty())
-}
-
 /// Parses the arguments after the program name.
 pub fn parse_command_line(argv: &[String]) -> Result<Command, ArgsError> {
     match argv.first().map(String::as_str) {
@@ -314,13 +282,6 @@ fn parse_param_rule(flag: &str, rule: &str) -> Result<ParamRule, ArgsError> {
     })
 }
 
-fn is_valid_fqn(s: &str) -> bool {
-    match s.rsplit_once('/') {
-        Some((ns, n)) => is_valid_node_name(n) && (ns.is_empty() || is_valid_namespace(ns)),
-        None => false,
-    }
-}
-
 /// `from:=to`, `node:from:=to`, `__node:=n`, `__ns:=/ns` (also node-scoped).
 fn parse_remap_rule(flag: &str, rule: &str, out: &mut RosArgs) -> Result<(), ArgsError> {
     let (lhs, to) = rule
@@ -380,41 +341,4 @@ fn parse_remap_rule(flag: &str, rule: &str, out: &mut RosArgs) -> Result<(), Arg
         }
     }
     Ok(())
-}
-
-/// A topic name as a remap may name it: absolute (`/a/b`), relative (`a/b`) or private (`~/a`),
-/// tokens valid; `~` alone is the node's private namespace.
-fn is_valid_topic(s: &str) -> bool {
-    let rest = if let Some(r) = s.strip_prefix("~/") {
-        r
-    } else if s == "~" {
-        return true;
-    } else if let Some(r) = s.strip_prefix('/') {
-        r
-    } else {
-        s
-    };
-    !rest.is_empty() && rest.split('/').all(is_valid_token)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn tokens_follow_ros_rules() {
-        assert!(is_valid_token("fluid_node"));
-        assert!(is_valid_token("_x1"));
-        assert!(!is_valid_token("1x"));
-        assert!(!is_valid_token("a__b"));
-        assert!(!is_valid_token(""));
-        assert!(is_valid_namespace("/"));
-        assert!(is_valid_namespace("/a/b_2"));
-        assert!(!is_valid_namespace("a"));
-        assert!(!is_valid_namespace("/a/"));
-        assert!(!is_valid_namespace("//a"));
-        assert!(is_valid_topic("~/points"));
-        assert!(is_valid_topic("/fluid/points"));
-        assert!(!is_valid_topic("/fluid//points"));
-    }
 }

@@ -1,7 +1,16 @@
 //! Topic and service names: `~/x`, relative and absolute names resolved against the node's name
-//! and namespace, then remapped as rcl does (ros2-client does neither; ../shared/ROS.md B1).
+//! and namespace, then remapped as rcl does (ros2-client does neither); and the ROS name rules
+//! that the command line and params files check names against.
 
-pub use super::args::Remap;
+/// A remap rule `from:=to`, optionally scoped to one node (`node:from:=to`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Remap {
+    /// The node the rule applies to; `None` = every node.
+    pub node: Option<String>,
+    pub from: String,
+    pub to: String,
+}
+
 
 /// The node's identity on the graph.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -66,6 +75,56 @@ pub fn split(full: &str) -> (String, String) {
     }
 }
 
+/// A node or topic token: `[A-Za-z_][A-Za-z0-9_]*` without `__` (ROS name rules).
+pub fn is_valid_token(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !s.contains("__")
+}
+
+/// A node name: one valid token.
+pub fn is_valid_node_name(s: &str) -> bool {
+    is_valid_token(s)
+}
+
+/// A namespace: `/`, or `/` followed by valid tokens separated by `/` (no trailing `/`).
+pub fn is_valid_namespace(s: &str) -> bool {
+    s == "/" || (s.starts_with('/') && !s.ends_with('/') && s[1..].split('/').all(is_valid_token))
+}
+
+/// A parameter name: non-empty, no whitespace, no `:=`, dotted components non-empty. `/` is allowed
+/// inside a component (`qos_overrides./fluid_node/points.publisher.depth`).
+pub fn is_valid_param_name(s: &str) -> bool {
+    !s.is_empty()
+        && !s.contains(":=")
+        && !s.chars().any(|c| c.is_whitespace() || c.is_control())
+        && s.split('.').all(|p| !p.is_empty())
+}
+
+/// A fully qualified node name: `/ns/node` or `/node`.
+pub fn is_valid_fqn(s: &str) -> bool {
+    match s.rsplit_once('/') {
+        Some((ns, n)) => is_valid_node_name(n) && (ns.is_empty() || is_valid_namespace(ns)),
+        None => false,
+    }
+}
+
+/// A topic name as a remap may name it: absolute (`/a/b`), relative (`a/b`) or private (`~/a`),
+/// tokens valid; `~` alone is the node's private namespace.
+pub fn is_valid_topic(s: &str) -> bool {
+    let rest = if let Some(r) = s.strip_prefix("~/") {
+        r
+    } else if s == "~" {
+        return true;
+    } else if let Some(r) = s.strip_prefix('/') {
+        r
+    } else {
+        s
+    };
+    !rest.is_empty() && rest.split('/').all(is_valid_token)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,5 +170,22 @@ mod tests {
             ("/fluid_node/base".into(), "pose".into())
         );
         assert_eq!(split("/tf"), ("/".into(), "tf".into()));
+    }
+
+    #[test]
+    fn tokens_follow_ros_rules() {
+        assert!(is_valid_token("fluid_node"));
+        assert!(is_valid_token("_x1"));
+        assert!(!is_valid_token("1x"));
+        assert!(!is_valid_token("a__b"));
+        assert!(!is_valid_token(""));
+        assert!(is_valid_namespace("/"));
+        assert!(is_valid_namespace("/a/b_2"));
+        assert!(!is_valid_namespace("a"));
+        assert!(!is_valid_namespace("/a/"));
+        assert!(!is_valid_namespace("//a"));
+        assert!(is_valid_topic("~/points"));
+        assert!(is_valid_topic("/fluid/points"));
+        assert!(!is_valid_topic("/fluid//points"));
     }
 }

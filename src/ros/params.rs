@@ -401,7 +401,7 @@ fn flatten(
         match v {
             serde_yaml::Value::Mapping(sub) => flatten(&name, sub, out, err)?,
             _ => {
-                if !crate::ros::args::is_valid_param_name(&name) {
+                if !crate::ros::names::is_valid_param_name(&name) {
                     return Err(err(&name, "not a valid parameter name".into()));
                 }
                 let pv = ParamValue::from_yaml(v).map_err(|m| err(&name, m))?;
@@ -425,7 +425,7 @@ fn is_valid_node_key(k: &str) -> bool {
     k.len() > 1
         && k[1..]
             .split('/')
-            .all(|t| t == "*" || t == "**" || crate::ros::args::is_valid_token(t))
+            .all(|t| t == "*" || t == "**" || crate::ros::names::is_valid_token(t))
 }
 
 /// Whether a node key (`/a/*/b`, `/**`, `/**/fluid_node`) matches a fully qualified node name:
