@@ -63,15 +63,8 @@ fn run() -> anyhow::Result<()> {
     let scene = Scene::from_yaml(&text, &file, &args.scene_overrides)?;
     args.duration.get_or_insert(scene.time.duration);
     let mut settings = RunSettings {
+        params: (*args).clone(),
         duration: args.duration_or(scene.time.duration),
-        real_time_factor: args.real_time_factor,
-        world_frame: args.world_frame.clone(),
-        cloud_rate: args.cloud_rate,
-        tf_rate: args.tf_rate,
-        wrench_rate: args.wrench_rate,
-        cloud_decimation: args.cloud_decimation,
-        pose_speed_limit: args.pose_speed_limit,
-        publish_tf: args.publish_tf,
         // `--log-level warn` (or higher) keeps the once-a-second progress lines quiet.
         progress: args
             .ros

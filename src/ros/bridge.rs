@@ -1,5 +1,6 @@
 //! The node's DDS side (ros2-client over RustDDS): the participant, the node with its parameter
-//! services, and every publisher, subscription and service, with the QoS of ../shared/ROS.md B5.
+//! services, and every publisher, subscription and service, with the QoS rclcpp nodes use for the
+//! same topics.
 //! The simulation loop owns a `Bridge` and calls it synchronously; only ros2-client's spinner
 //! (parameter services, discovery) runs on a thread of its own.
 
@@ -119,6 +120,24 @@ pub fn to_ros(v: &super::params::ParamValue) -> ParameterValue {
         P::DoubleArray(a) => ParameterValue::DoubleArray(a.clone()),
         P::StringArray(a) => ParameterValue::StringArray(a.clone()),
     }
+}
+
+/// A value set through the parameter services, as the node's parameters type it; `None` for a
+/// byte array, which no node parameter takes.
+pub fn from_ros(v: &ParameterValue) -> Option<super::params::ParamValue> {
+    use super::params::ParamValue as P;
+    Some(match v {
+        ParameterValue::NotSet => P::NotSet,
+        ParameterValue::Boolean(b) => P::Bool(*b),
+        ParameterValue::Integer(i) => P::Integer(*i),
+        ParameterValue::Double(d) => P::Double(*d),
+        ParameterValue::String(s) => P::String(s.clone()),
+        ParameterValue::ByteArray(_) => return None,
+        ParameterValue::BooleanArray(a) => P::BoolArray(a.clone()),
+        ParameterValue::IntegerArray(a) => P::IntegerArray(a.clone()),
+        ParameterValue::DoubleArray(a) => P::DoubleArray(a.clone()),
+        ParameterValue::StringArray(a) => P::StringArray(a.clone()),
+    })
 }
 
 fn reliable(depth: usize) -> QosProfile {

@@ -3,7 +3,7 @@
 //!
 //! Flow: [`args::parse_command_line`] (raw argv → [`args::Command`]) → [`NodeConfig::from_ros_args`]
 //! (params files and `-p` resolved for this node's name and namespace, typed and validated against
-//! [`param_table::PARAMS`]) → [`node::run`]: [`bridge`] (DDS entities), [`inputs`] (command rules),
+//! [`param_table::PARAMS`], each row a [`param_spec::ParamSpec`]) → [`node::run`]: [`bridge`] (DDS entities), [`inputs`] (command rules),
 //! [`cloud`] and [`msgs`] (what goes on the wire), [`names`] (`~/x`, remaps).
 
 pub mod args;
@@ -13,6 +13,7 @@ pub mod inputs;
 pub mod msgs;
 pub mod names;
 pub mod node;
+pub mod param_spec;
 pub mod param_table;
 pub mod params;
 pub mod record;

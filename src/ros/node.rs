@@ -1,12 +1,13 @@
 //! The node's loop: inputs → rig targets → one world step → outputs, paced to the wall clock.
 //! Every header.stamp is the simulated time of the step that produced it, the time /clock says.
 
-use super::bridge::{Bridge, BridgeOptions};
+use super::bridge::{from_ros, Bridge, BridgeOptions};
 use super::cloud::{self, CloudPoint, KIND_FLUID, KIND_SOLID};
 use super::inputs::{
     check_frame, finite_vector, pose_to_isometry, RateLimitedLog, Reject, StampOrder,
 };
 use super::msgs::*;
+use super::param_table::NodeConfig;
 use super::record::Recorder;
 use super::replay::{Input, InputTopics, Replay};
 use crate::scene::{build_dim, Scene};
@@ -23,23 +24,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// The node parameters the loop reads (validated upstream); the runtime-settable ones change
-/// through the parameter services.
+/// What the loop reads: the node's parameters (validated upstream; the runtime-settable ones
+/// change through the parameter services, checked against the same table), the run's length and
+/// whether to print progress.
 #[derive(Clone, Debug)]
 pub struct RunSettings {
-    /// s of simulated time; 0 = until stopped.
+    pub params: NodeConfig,
+    /// s of simulated time (`duration`, or the scene's); 0 = until stopped.
     pub duration: f64,
-    /// 1 = paced to the wall clock, 0 = as fast as possible.
-    pub real_time_factor: f64,
-    pub world_frame: String,
-    /// Hz of simulated time; 0 = every step.
-    pub cloud_rate: f64,
-    pub tf_rate: f64,
-    pub wrench_rate: f64,
-    pub cloud_decimation: usize,
-    /// m/s.
-    pub pose_speed_limit: f64,
-    pub publish_tf: bool,
     /// Print progress once per wall second.
     pub progress: bool,
 }
@@ -47,42 +39,18 @@ pub struct RunSettings {
 impl Default for RunSettings {
     fn default() -> Self {
         RunSettings {
+            params: NodeConfig::defaults(),
             duration: 0.0,
-            real_time_factor: 1.0,
-            world_frame: "world".into(),
-            cloud_rate: 30.0,
-            tf_rate: 50.0,
-            wrench_rate: 0.0,
-            cloud_decimation: 1,
-            pose_speed_limit: 2.0,
-            publish_tf: true,
             progress: true,
         }
     }
 }
 
 impl RunSettings {
-    /// Applies a runtime parameter change; false when the name is not a runtime parameter or
-    /// the value has the wrong type.
+    /// Applies a runtime parameter change, validated by the parameter table; false when the name
+    /// is not a runtime parameter or the value has the wrong type or is out of range.
     pub fn apply(&mut self, name: &str, v: &ParameterValue) -> bool {
-        let f = match v {
-            ParameterValue::Double(x) => Some(*x),
-            ParameterValue::Integer(i) => Some(*i as f64),
-            _ => None,
-        };
-        match (name, f, v) {
-            ("real_time_factor", Some(x), _) if x >= 0.0 => self.real_time_factor = x,
-            ("cloud_rate", Some(x), _) if x >= 0.0 => self.cloud_rate = x,
-            ("tf_rate", Some(x), _) if x >= 0.0 => self.tf_rate = x,
-            ("wrench_rate", Some(x), _) if x >= 0.0 => self.wrench_rate = x,
-            ("pose_speed_limit", Some(x), _) if x > 0.0 => self.pose_speed_limit = x,
-            ("cloud_decimation", _, ParameterValue::Integer(i)) if *i >= 1 => {
-                self.cloud_decimation = *i as usize
-            }
-            ("publish_tf", _, ParameterValue::Boolean(b)) => self.publish_tf = *b,
-            _ => return false,
-        }
-        true
+        from_ros(v).is_some_and(|v| self.params.set(name, v).is_ok())
     }
 }
 
@@ -109,7 +77,7 @@ pub struct BagReport {
     pub finished: Result<u64, String>,
 }
 
-/// Recording and replay for a run (issue 6).
+/// Recording and replay for a run.
 #[derive(Default)]
 pub struct RunIo {
     pub recorder: Option<Recorder>,
@@ -380,8 +348,8 @@ fn run_loop<const D: usize>(
             );
         }
         while let Ok((name, value)) = bridge.parameter_changes.try_recv() {
-            let before = format!("{s:?}");
-            if s.apply(&name, &value) && format!("{s:?}") != before {
+            let before = format!("{:?}", s.params.value(&name));
+            if s.apply(&name, &value) && format!("{:?}", s.params.value(&name)) != before {
                 eprintln!("fluid_node: parameter {name} set to {value:?}");
                 (pace_wall, pace_sim) = (Instant::now(), w.time());
             }
@@ -424,7 +392,7 @@ fn run_loop<const D: usize>(
         {
             let bodies = &mut w.bodies;
             for (ri, rig) in bodies.rigs.iter_mut().enumerate() {
-                let r = rig.drive(&mut bodies.list, t, dt, s.pose_speed_limit);
+                let r = rig.drive(&mut bodies.list, t, dt, s.params.pose_speed_limit);
                 if r.clamped {
                     let pose_topic = bridge
                         .poses
@@ -440,7 +408,7 @@ fn run_loop<const D: usize>(
                         &format!("clamp {topic}"),
                         &format!(
                             "{topic}: commanded motion of {:.2} m/s exceeds pose_speed_limit {:.2} m/s; moving toward the target at the limit",
-                            r.requested_speed, s.pose_speed_limit
+                            r.requested_speed, s.params.pose_speed_limit
                         ),
                     ) {
                         eprintln!("fluid_node: warning: {line}");
@@ -455,9 +423,9 @@ fn run_loop<const D: usize>(
         }
         let t = w.time();
         let p0 = Instant::now();
-        let cloud = cloud_tick.due(t, s.cloud_rate);
-        let tf = s.publish_tf && tf_tick.due(t, s.tf_rate);
-        let wrench = wrench_tick.due(t, s.wrench_rate);
+        let cloud = cloud_tick.due(t, s.params.cloud_rate);
+        let tf = s.params.publish_tf && tf_tick.due(t, s.params.tf_rate);
+        let wrench = wrench_tick.due(t, s.params.wrench_rate);
         publish_step(
             w,
             s,
@@ -490,8 +458,8 @@ fn run_loop<const D: usize>(
             );
             last_progress = Instant::now();
         }
-        if s.real_time_factor > 0.0 {
-            let due = pace_wall + Duration::from_secs_f64((t - pace_sim) / s.real_time_factor);
+        if s.params.real_time_factor > 0.0 {
+            let due = pace_wall + Duration::from_secs_f64((t - pace_sim) / s.params.real_time_factor);
             let now = Instant::now();
             if due > now {
                 // Sleep in slices so a signal is noticed promptly even at small factors.
@@ -624,7 +592,7 @@ fn apply_input<const D: usize>(
             }
         }
         Input::Pose(k, m) => {
-            let pose = check_frame(&m.header.frame_id, &s.world_frame)
+            let pose = check_frame(&m.header.frame_id, &s.params.world_frame)
                 .and_then(|_| pose_to_isometry(&m.pose));
             let pose = match pose {
                 Ok(p) => p,
@@ -665,12 +633,12 @@ fn apply_input<const D: usize>(
             let frame = m.header.frame_id.trim_start_matches('/');
             let (f, tq) = if frame == b.name {
                 (b.pose.rotation * f, b.pose.rotation * tq)
-            } else if check_frame(frame, &s.world_frame).is_ok() {
+            } else if check_frame(frame, &s.params.world_frame).is_ok() {
                 (f, tq)
             } else {
                 let r = Reject::Frame {
                     got: frame.to_string(),
-                    expected: format!("{} or {}", s.world_frame, b.name),
+                    expected: format!("{} or {}", s.params.world_frame, b.name),
                 };
                 return warn(&mut inp.log, topic, &r);
             };
@@ -696,7 +664,7 @@ fn publish_latched<const D: usize>(
     let t = w.time();
     let header = Header {
         stamp: Time::from_secs(w.time()),
-        frame_id: s.world_frame.clone(),
+        frame_id: s.params.world_frame.clone(),
     };
     let commanded: BTreeSet<&str> = w
         .bodies
@@ -755,7 +723,7 @@ fn publish_step<const D: usize>(
     let stamp = Time::from_secs(t);
     let header = Header {
         stamp,
-        frame_id: s.world_frame.clone(),
+        frame_id: s.params.world_frame.clone(),
     };
     emit(&bridge.clock, &n.clock, rec, t, Clock { clock: stamp });
     if wrench {
@@ -809,7 +777,7 @@ fn publish_step<const D: usize>(
         }
     }
     if cloud {
-        let k = s.cloud_decimation.max(1);
+        let k = s.params.cloud_decimation.max(1);
         let f = &w.fluid;
         let n = f.len().div_ceil(k);
         let turb = w.turbulence();

@@ -1,99 +1,30 @@
-//! The one parameter table of the node (issue 5 item 2, issue 6 items 1 and 3): name, type,
-//! default, unit, range and description of every node parameter, and whether it may be set at
-//! runtime. It drives validation ([`NodeConfig`]), `--help` ([`help_text`]) and the ROS parameter
-//! services ([`NodeConfig::parameters`], [`NodeConfig::set`]), so they never disagree.
+//! The node's parameters, each declared once in [`PARAMS`]: name, type, default, unit, range,
+//! description, whether it may be set at runtime, and how it reads and writes its field of
+//! [`NodeConfig`]. Validation ([`NodeConfig`]), `--help` ([`crate::ros::help_text`]), the ROS
+//! parameter services ([`NodeConfig::parameters`], [`NodeConfig::set`]) and the loop's runtime
+//! settings all read this one table, so they never disagree.
 //!
 //! Node parameters and scene fields share one namespace: any name that is not a node parameter
 //! (and does not start with a node prefix, [`NODE_PREFIXES`]) is a dotted scene field, handed to
 //! the scene loader as a `(dotted key, YAML text)` override, which validates it.
 
 use crate::ros::args::{self, ArgsError, Command, RosArgs};
+pub use crate::ros::param_spec::{ParamSpec, ParamType, Range};
 use crate::ros::params::{ParamValue, ParamsError, ParamsFile, Source};
-use std::fmt;
+use ParamValue as V;
 
-/// A parameter's ROS type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ParamType {
-    Bool,
-    Integer,
-    Double,
-    String,
-    StringArray,
-}
-
-impl fmt::Display for ParamType {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ParamType::Bool => "bool",
-            ParamType::Integer => "int",
-            ParamType::Double => "double",
-            ParamType::String => "string",
-            ParamType::StringArray => "string[]",
-        })
-    }
-}
-
-/// The values a parameter accepts beyond its type.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Range {
-    Any,
-    /// ≥ the bound (and finite).
-    AtLeast(f64),
-    /// > the bound (and finite).
-    Above(f64),
-    /// Finite.
-    Finite,
-    /// One of these strings.
-    OneOf(&'static [&'static str]),
-    /// A tf frame id: non-empty, no leading `/`, no whitespace.
-    FrameId,
-    /// Only `false` (`use_sim_time`: the node owns `/clock`).
-    FalseOnly,
-}
-
-impl fmt::Display for Range {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Range::Any => Ok(()),
-            Range::AtLeast(x) => write!(f, "≥ {x}"),
-            Range::Above(x) => write!(f, "> {x}"),
-            Range::Finite => f.write_str("finite"),
-            Range::OneOf(v) => f.write_str(&v.join(" | ")),
-            Range::FrameId => f.write_str("frame id, no leading '/'"),
-            Range::FalseOnly => f.write_str("false only"),
-        }
-    }
-}
-
-/// One row of the parameter table.
-#[derive(Clone, Copy, Debug)]
-pub struct ParamSpec {
-    pub name: &'static str,
-    pub ty: ParamType,
-    /// The default as YAML text, typed like a `-p` value; `None` where the default is derived at
-    /// start ([`ParamSpec::default_note`] says how).
-    pub default: Option<&'static str>,
-    /// What the default means, or how a derived default is found.
-    pub default_note: &'static str,
-    /// SI unit ("" for none).
-    pub unit: &'static str,
-    pub range: Range,
-    pub description: &'static str,
-    /// Settable while the node runs (`ros2 param set`); the others are read-only after start.
-    pub runtime: bool,
-}
-
-/// `qos_overrides./fluid_node/points.publisher.reliability`, verbatim from issue 5.
+/// The `~/points` reliability override, named as rclcpp names QoS overrides.
 pub const POINTS_RELIABILITY: &str = "qos_overrides./fluid_node/points.publisher.reliability";
-/// `qos_overrides./fluid_node/points.publisher.depth`, verbatim from issue 5.
+/// The `~/points` history depth override, named as rclcpp names QoS overrides.
 pub const POINTS_DEPTH: &str = "qos_overrides./fluid_node/points.publisher.depth";
 
 /// Name prefixes owned by the node: a name under them that is not in [`PARAMS`] is an error, never
 /// a scene field, and no scene key may start with them.
 pub const NODE_PREFIXES: &[&str] = &["record.", "replay.", "qos_overrides."];
 
-/// Every node parameter. Names, types and defaults are contracts (issues 5 and 6).
-pub const PARAMS: &[ParamSpec] = &[
+/// Every node parameter. Names, types and defaults are contracts: launch files, params files and
+/// recorded bags name them.
+pub const PARAMS: &[ParamSpec<NodeConfig>] = &[
     ParamSpec {
         name: "scene",
         ty: ParamType::String,
@@ -103,6 +34,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Any,
         description: "scene file (YAML)",
         runtime: false,
+        get: |c| opt_text(&c.scene),
+        set: |c, v| c.scene = non_empty(v),
     },
     ParamSpec {
         name: "duration",
@@ -114,6 +47,8 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "simulated time to run, 0 = until stopped; at its end the node finishes its \
                       outputs and exits 0",
         runtime: false,
+        get: |c| c.duration.map_or(V::NotSet, V::Double),
+        set: |c, v| c.duration = Some(float(&v)),
     },
     ParamSpec {
         name: "real_time_factor",
@@ -125,6 +60,8 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "simulated s per wall s: 1.0 = paced to the wall clock, 0 = as fast as \
                       possible",
         runtime: true,
+        get: |c| V::Double(c.real_time_factor),
+        set: |c, v| c.real_time_factor = float(&v),
     },
     ParamSpec {
         name: "threads",
@@ -135,6 +72,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(0.0),
         description: "worker threads, 0 = all cores",
         runtime: false,
+        get: |c| V::Integer(c.threads as i64),
+        set: |c, v| c.threads = int(&v) as usize,
     },
     ParamSpec {
         name: "world_frame",
@@ -145,6 +84,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::FrameId,
         description: "frame_id of clouds and /tf parents; poses must be given in it",
         runtime: false,
+        get: |c| V::String(c.world_frame.clone()),
+        set: |c, v| c.world_frame = text(v),
     },
     ParamSpec {
         name: "cloud_rate",
@@ -155,6 +96,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(0.0),
         description: "~/points and ~/solid_points rate in simulated time, 0 = every step",
         runtime: true,
+        get: |c| V::Double(c.cloud_rate),
+        set: |c, v| c.cloud_rate = float(&v),
     },
     ParamSpec {
         name: "tf_rate",
@@ -165,6 +108,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(0.0),
         description: "/tf rate in simulated time, 0 = every step",
         runtime: true,
+        get: |c| V::Double(c.tf_rate),
+        set: |c, v| c.tf_rate = float(&v),
     },
     ParamSpec {
         name: "wrench_rate",
@@ -175,6 +120,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(0.0),
         description: "~/<link>/wrench rate in simulated time, 0 = every step",
         runtime: true,
+        get: |c| V::Double(c.wrench_rate),
+        set: |c, v| c.wrench_rate = float(&v),
     },
     ParamSpec {
         name: "cloud_decimation",
@@ -185,6 +132,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(1.0),
         description: "publish every n-th fluid particle in ~/points",
         runtime: true,
+        get: |c| V::Integer(c.cloud_decimation as i64),
+        set: |c, v| c.cloud_decimation = int(&v) as usize,
     },
     ParamSpec {
         name: "pose_speed_limit",
@@ -196,6 +145,8 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "a commanded pose jump faster than this is clamped (the body moves toward \
                       the target at this speed)",
         runtime: true,
+        get: |c| V::Double(c.pose_speed_limit),
+        set: |c, v| c.pose_speed_limit = float(&v),
     },
     ParamSpec {
         name: "publish_tf",
@@ -206,6 +157,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Any,
         description: "publish /tf for every body link",
         runtime: true,
+        get: |c| V::Bool(c.publish_tf),
+        set: |c, v| c.publish_tf = boolean(&v),
     },
     ParamSpec {
         name: "record.enabled",
@@ -216,6 +169,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Any,
         description: "record a rosbag2 (MCAP) bag of inputs and outputs",
         runtime: false,
+        get: |c| V::Bool(c.record.enabled),
+        set: |c, v| c.record.enabled = boolean(&v),
     },
     ParamSpec {
         name: "record.path",
@@ -226,6 +181,13 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Any,
         description: "rosbag2 directory to create; an existing directory is an error",
         runtime: false,
+        get: |c| V::String(c.record.path.clone()),
+        set: |c, v| {
+            // Empty keeps the dated default.
+            if let Some(t) = non_empty(v) {
+                c.record.path = t;
+            }
+        },
     },
     ParamSpec {
         name: "record.topics",
@@ -236,6 +198,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Any,
         description: "topics to record",
         runtime: false,
+        get: |c| V::StringArray(c.record.topics.clone()),
+        set: |c, v| c.record.topics = strings(v),
     },
     ParamSpec {
         name: "record.max_bytes",
@@ -247,6 +211,8 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "split the bag into <name>_1.mcap, ... at this size, as rosbag2 does; \
                       0 = never",
         runtime: false,
+        get: |c| V::Integer(c.record.max_bytes as i64),
+        set: |c, v| c.record.max_bytes = int(&v) as u64,
     },
     ParamSpec {
         name: "replay.bag",
@@ -258,6 +224,8 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "rosbag2 directory whose /joint_states, ~/<link>/pose or /tf drive the \
                       kinematic bodies",
         runtime: false,
+        get: |c| opt_text(&c.replay.bag),
+        set: |c, v| c.replay.bag = non_empty(v),
     },
     ParamSpec {
         name: "replay.offset",
@@ -268,6 +236,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::Finite,
         description: "shifts the replayed bag: its first input message is simulated t = offset",
         runtime: false,
+        get: |c| V::Double(c.replay.offset),
+        set: |c, v| c.replay.offset = float(&v),
     },
     ParamSpec {
         name: POINTS_RELIABILITY,
@@ -279,6 +249,14 @@ pub const PARAMS: &[ParamSpec] = &[
         description: "~/points publisher reliability (reliable also reaches reliable \
                       subscribers such as RViz's default)",
         runtime: false,
+        get: |c| V::String(c.points_qos.reliability.as_str().into()),
+        set: |c, v| {
+            c.points_qos.reliability = if text(v) == "reliable" {
+                Reliability::Reliable
+            } else {
+                Reliability::BestEffort
+            }
+        },
     },
     ParamSpec {
         name: POINTS_DEPTH,
@@ -289,6 +267,8 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::AtLeast(1.0),
         description: "~/points publisher history depth (keep last)",
         runtime: false,
+        get: |c| V::Integer(c.points_qos.depth as i64),
+        set: |c, v| c.points_qos.depth = int(&v) as usize,
     },
     ParamSpec {
         name: "use_sim_time",
@@ -299,11 +279,13 @@ pub const PARAMS: &[ParamSpec] = &[
         range: Range::FalseOnly,
         description: "built in; the node owns /clock, so only false is accepted",
         runtime: false,
+        get: |c| V::Bool(c.use_sim_time),
+        set: |c, v| c.use_sim_time = boolean(&v),
     },
 ];
 
 /// The table row of a node parameter.
-pub fn spec(name: &str) -> Option<&'static ParamSpec> {
+pub fn spec(name: &str) -> Option<&'static ParamSpec<NodeConfig>> {
     PARAMS.iter().find(|p| p.name == name)
 }
 
@@ -328,7 +310,7 @@ impl Reliability {
     }
 }
 
-/// `record.*` (issue 6 item 1).
+/// `record.*`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordConfig {
     pub enabled: bool,
@@ -340,7 +322,7 @@ pub struct RecordConfig {
     pub max_bytes: u64,
 }
 
-/// `replay.*` (issue 6 item 3).
+/// `replay.*`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReplayConfig {
     /// `None` = no replay.
@@ -478,6 +460,8 @@ pub fn resolve(args: &RosArgs) -> Result<Vec<(String, ParamValue, Source)>, Para
 impl NodeConfig {
     /// Every parameter at its table default (record.path: the dated default for now).
     pub fn defaults() -> NodeConfig {
+        // Placeholders: every row with a default overwrites its field below; the rows whose
+        // default is derived leave theirs empty (record.path: the dated name for now).
         let mut c = NodeConfig {
             ros: RosArgs::default(),
             scene: None,
@@ -488,7 +472,7 @@ impl NodeConfig {
             cloud_rate: 0.0,
             tf_rate: 0.0,
             wrench_rate: 0.0,
-            cloud_decimation: 1,
+            cloud_decimation: 0,
             pose_speed_limit: 0.0,
             publish_tf: false,
             record: RecordConfig {
@@ -503,7 +487,7 @@ impl NodeConfig {
             },
             points_qos: PointsQos {
                 reliability: Reliability::BestEffort,
-                depth: 1,
+                depth: 0,
             },
             use_sim_time: false,
             scene_overrides: Vec::new(),
@@ -598,31 +582,7 @@ impl NodeConfig {
 
     /// The current value of a node parameter (`NotSet` for a derived default not yet known).
     pub fn value(&self, name: &str) -> Option<ParamValue> {
-        use ParamValue as V;
-        let s = |x: &str| V::String(x.to_string());
-        Some(match name {
-            "scene" => self.scene.as_deref().map_or(V::NotSet, s),
-            "duration" => self.duration.map_or(V::NotSet, V::Double),
-            "real_time_factor" => V::Double(self.real_time_factor),
-            "threads" => V::Integer(self.threads as i64),
-            "world_frame" => s(&self.world_frame),
-            "cloud_rate" => V::Double(self.cloud_rate),
-            "tf_rate" => V::Double(self.tf_rate),
-            "wrench_rate" => V::Double(self.wrench_rate),
-            "cloud_decimation" => V::Integer(self.cloud_decimation as i64),
-            "pose_speed_limit" => V::Double(self.pose_speed_limit),
-            "publish_tf" => V::Bool(self.publish_tf),
-            "record.enabled" => V::Bool(self.record.enabled),
-            "record.path" => s(&self.record.path),
-            "record.topics" => V::StringArray(self.record.topics.clone()),
-            "record.max_bytes" => V::Integer(self.record.max_bytes as i64),
-            "replay.bag" => self.replay.bag.as_deref().map_or(V::NotSet, s),
-            "replay.offset" => V::Double(self.replay.offset),
-            POINTS_RELIABILITY => s(self.points_qos.reliability.as_str()),
-            POINTS_DEPTH => V::Integer(self.points_qos.depth as i64),
-            "use_sim_time" => V::Bool(self.use_sim_time),
-            _ => return None,
-        })
+        spec(name).map(|p| (p.get)(self))
     }
 
     /// Every parameter for the ROS parameter services: the node parameters in table order with
@@ -632,8 +592,8 @@ impl NodeConfig {
             .iter()
             .map(|p| ParamEntry {
                 name: p.name.to_string(),
-                value: self.value(p.name).unwrap_or(ParamValue::NotSet),
-                description: describe(p),
+                value: (p.get)(self),
+                description: p.describe(),
                 read_only: !p.runtime,
                 ty: Some(p.ty),
             })
@@ -652,67 +612,18 @@ impl NodeConfig {
     }
 
     /// Types `value` for `p`, checks its range and stores it.
-    fn apply(&mut self, p: &ParamSpec, value: ParamValue, src: &Source) -> Result<(), ConfigError> {
-        let invalid = |message: String| ConfigError::Invalid {
+    fn apply(
+        &mut self,
+        p: &ParamSpec<NodeConfig>,
+        value: ParamValue,
+        src: &Source,
+    ) -> Result<(), ConfigError> {
+        let v = p.check(value).map_err(|message| ConfigError::Invalid {
             name: p.name.to_string(),
             from: src.clone(),
             message,
-        };
-        let v = coerce(p.ty, value).map_err(invalid)?;
-        check_range(p, &v).map_err(invalid)?;
-        use ParamValue as V;
-        let text = |v: &V| match v {
-            V::String(s) => s.clone(),
-            _ => String::new(),
-        };
-        let float = |v: &V| match v {
-            V::Double(d) => *d,
-            _ => 0.0,
-        };
-        let int = |v: &V| match v {
-            V::Integer(i) => *i,
-            _ => 0,
-        };
-        let boolean = |v: &V| matches!(v, V::Bool(true));
-        match p.name {
-            "scene" => self.scene = Some(text(&v)).filter(|s| !s.is_empty()),
-            "duration" => self.duration = Some(float(&v)),
-            "real_time_factor" => self.real_time_factor = float(&v),
-            "threads" => self.threads = int(&v) as usize,
-            "world_frame" => self.world_frame = text(&v),
-            "cloud_rate" => self.cloud_rate = float(&v),
-            "tf_rate" => self.tf_rate = float(&v),
-            "wrench_rate" => self.wrench_rate = float(&v),
-            "cloud_decimation" => self.cloud_decimation = int(&v) as usize,
-            "pose_speed_limit" => self.pose_speed_limit = float(&v),
-            "publish_tf" => self.publish_tf = boolean(&v),
-            "record.enabled" => self.record.enabled = boolean(&v),
-            "record.path" => {
-                let t = text(&v);
-                if !t.is_empty() {
-                    self.record.path = t;
-                }
-            }
-            "record.topics" => {
-                self.record.topics = match v {
-                    V::StringArray(a) => a,
-                    _ => Vec::new(),
-                }
-            }
-            "record.max_bytes" => self.record.max_bytes = int(&v) as u64,
-            "replay.bag" => self.replay.bag = Some(text(&v)).filter(|s| !s.is_empty()),
-            "replay.offset" => self.replay.offset = float(&v),
-            POINTS_RELIABILITY => {
-                self.points_qos.reliability = if text(&v) == "reliable" {
-                    Reliability::Reliable
-                } else {
-                    Reliability::BestEffort
-                }
-            }
-            POINTS_DEPTH => self.points_qos.depth = int(&v) as usize,
-            "use_sim_time" => self.use_sim_time = boolean(&v),
-            other => unreachable!("parameter {other} is in the table but not in NodeConfig"),
-        }
+        })?;
+        (p.set)(self, v);
         self.note_source(p.name, src.clone());
         Ok(())
     }
@@ -733,123 +644,6 @@ fn canonical_name(name: String, fqn: &str) -> String {
         "reliability" => POINTS_RELIABILITY.to_string(),
         "depth" => POINTS_DEPTH.to_string(),
         _ => name,
-    }
-}
-
-/// The value in the parameter's type: an integer is accepted for a double, an empty list for any
-/// array; nothing else converts (a string "3" is not an integer, 3 is not a bool).
-fn coerce(ty: ParamType, v: ParamValue) -> Result<ParamValue, String> {
-    use ParamValue as V;
-    let ok = match (ty, &v) {
-        (ParamType::Bool, V::Bool(_))
-        | (ParamType::Integer, V::Integer(_))
-        | (ParamType::Double, V::Double(_))
-        | (ParamType::String, V::String(_))
-        | (ParamType::StringArray, V::StringArray(_)) => true,
-        (ParamType::Double, V::Integer(i)) => return Ok(V::Double(*i as f64)),
-        _ => false,
-    };
-    if ok {
-        return Ok(v);
-    }
-    let hint = match (ty, &v) {
-        (ParamType::String, _) => " (quote it to make it a string: 'value')",
-        (ParamType::StringArray, _) => " (e.g. ['/tf', '/clock'])",
-        (ParamType::Bool, _) => " (true or false)",
-        _ => "",
-    };
-    Err(format!(
-        "expected {}, got {} {v}{hint}",
-        type_words(ty),
-        v.type_name()
-    ))
-}
-
-fn type_words(ty: ParamType) -> &'static str {
-    match ty {
-        ParamType::Bool => "a bool",
-        ParamType::Integer => "an integer",
-        ParamType::Double => "a double",
-        ParamType::String => "a string",
-        ParamType::StringArray => "a string array",
-    }
-}
-
-fn check_range(p: &ParamSpec, v: &ParamValue) -> Result<(), String> {
-    let num = match v {
-        ParamValue::Integer(i) => Some(*i as f64),
-        ParamValue::Double(d) => Some(*d),
-        _ => None,
-    };
-    let unit = if p.unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {}", p.unit)
-    };
-    match p.range {
-        Range::Any => Ok(()),
-        Range::AtLeast(lo) => match num {
-            Some(x) if x.is_finite() && x >= lo => Ok(()),
-            _ => Err(format!("must be ≥ {lo}{unit}, got {v}")),
-        },
-        Range::Above(lo) => match num {
-            Some(x) if x.is_finite() && x > lo => Ok(()),
-            _ => Err(format!("must be > {lo}{unit}, got {v}")),
-        },
-        Range::Finite => match num {
-            Some(x) if x.is_finite() => Ok(()),
-            _ => Err(format!("must be finite, got {v}")),
-        },
-        Range::OneOf(allowed) => match v {
-            ParamValue::String(s) if allowed.contains(&s.as_str()) => Ok(()),
-            _ => Err(format!("must be one of {}, got {v}", allowed.join(", "))),
-        },
-        Range::FrameId => match v {
-            ParamValue::String(s)
-                if !s.is_empty() && !s.starts_with('/') && !s.contains(char::is_whitespace) =>
-            {
-                Ok(())
-            }
-            _ => Err(format!(
-                "must be a frame id (non-empty, no leading '/', no spaces), got {v}"
-            )),
-        },
-        Range::FalseOnly => match v {
-            ParamValue::Bool(false) => Ok(()),
-            _ => Err(
-                "refused: fluid_node owns /clock (it publishes the simulated time there), \
-                      so it cannot follow another clock; leave use_sim_time false and set it \
-                      true on the nodes that consume /clock"
-                    .into(),
-            ),
-        },
-    }
-}
-
-/// The description with type, default, unit, range and the runtime flag, for ROS descriptors.
-fn describe(p: &ParamSpec) -> String {
-    let mut s = p.description.to_string();
-    if !p.unit.is_empty() {
-        s.push_str(&format!(" [{}]", p.unit));
-    }
-    s.push_str(&format!("; default: {}", default_words(p)));
-    let r = p.range.to_string();
-    if !r.is_empty() {
-        s.push_str(&format!("; range: {r}"));
-    }
-    s.push_str(if p.runtime {
-        "; settable at runtime"
-    } else {
-        "; read-only after start"
-    });
-    s
-}
-
-fn default_words(p: &ParamSpec) -> String {
-    match (p.default, p.default_note) {
-        (Some(d), "") => d.to_string(),
-        (Some(d), note) => format!("{d} ({note})"),
-        (None, note) => note.to_string(),
     }
 }
 
@@ -879,20 +673,7 @@ parameters (name, type, unit, range, runtime = settable with ros2 param set whil
 ",
     );
     for p in PARAMS {
-        let mut facts = vec![p.ty.to_string()];
-        if !p.unit.is_empty() {
-            facts.push(p.unit.to_string());
-        }
-        let range = p.range.to_string();
-        if !range.is_empty() {
-            facts.push(range);
-        }
-        facts.push(if p.runtime { "runtime" } else { "read-only" }.to_string());
-        s.push_str(&format!("  {:<28} {}\n", p.name, facts.join(", ")));
-        for line in wrap(p.description, 88) {
-            s.push_str(&format!("      {line}\n"));
-        }
-        s.push_str(&format!("      default: {}\n", default_words(p)));
+        s.push_str(&p.help_entry());
     }
     s.push_str(
         "  <scene field>                the field's type, read-only
@@ -903,21 +684,47 @@ parameters (name, type, unit, range, runtime = settable with ros2 param set whil
     s
 }
 
-/// Greedy word wrap at `width` columns.
-fn wrap(text: &str, width: usize) -> Vec<String> {
-    let mut lines = vec![String::new()];
-    for word in text.split_whitespace() {
-        let last = lines.last_mut().expect("one line");
-        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
-            lines.push(word.to_string());
-        } else {
-            if !last.is_empty() {
-                last.push(' ');
-            }
-            last.push_str(word);
-        }
+// Setters receive a value already of the row's type (`ParamSpec::check`), so the fallbacks of
+// these readers are never taken.
+fn text(v: ParamValue) -> String {
+    match v {
+        V::String(s) => s,
+        _ => String::new(),
     }
-    lines
+}
+
+/// A string, with the empty string meaning "none".
+fn non_empty(v: ParamValue) -> Option<String> {
+    Some(text(v)).filter(|s| !s.is_empty())
+}
+
+fn opt_text(s: &Option<String>) -> ParamValue {
+    s.as_deref().map_or(V::NotSet, |x| V::String(x.to_string()))
+}
+
+fn float(v: &ParamValue) -> f64 {
+    match v {
+        V::Double(d) => *d,
+        _ => 0.0,
+    }
+}
+
+fn int(v: &ParamValue) -> i64 {
+    match v {
+        V::Integer(i) => *i,
+        _ => 0,
+    }
+}
+
+fn boolean(v: &ParamValue) -> bool {
+    matches!(v, V::Bool(true))
+}
+
+fn strings(v: ParamValue) -> Vec<String> {
+    match v {
+        V::StringArray(a) => a,
+        _ => Vec::new(),
+    }
 }
 
 /// `bags/fluid_node_YYYY_MM_DD-HH_MM_SS` (UTC) for a start time, the rosbag2 naming.
