@@ -14,6 +14,7 @@
 //! ([`sheet::side_by_side`]) to `<out>/`; the combining reads the PNGs back, so memory does not
 //! grow with the number of frames.
 
+pub mod args;
 pub mod colormap;
 pub mod frame;
 pub mod points;
