@@ -1,4 +1,4 @@
-//! Packing particles into sensor_msgs/PointCloud2 with the node's fixed layout (issue 5 item 4):
+//! Packing particles into sensor_msgs/PointCloud2 with the node's fixed layout:
 //! little-endian, point_step 32, `x y z speed vorticity density lifetime` FLOAT32 at 0..24 and
 //! `kind` UINT32 at 28. Fields of a stage that is off are present and 0.
 

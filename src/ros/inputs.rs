@@ -1,4 +1,4 @@
-//! The rules for commands from outside (issue 5 item 3), kept apart from DDS so they are tested
+//! The rules for commands from outside, kept apart from DDS so they are tested
 //! directly: which messages are accepted, and over what span a target is reached.
 //!
 //! - A stamp older than the last accepted one on the same topic is dropped.

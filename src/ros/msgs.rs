@@ -1,7 +1,7 @@
 //! The ROS 2 messages the node sends and receives, as serde structs in `.msg` field order (the
 //! CDR layout follows declaration order), with each type's `.msg` text for MCAP schemas.
 //!
-//! ros2-client ships no message packages (../shared/ROS.md B4), and these ten are small and
+//! ros2-client ships no message packages, and these ten are small and
 //! stable since ROS 2 Foxy, so they are written out here instead of pulling a 0.0.x crate.
 
 use ros2_client::Message;
@@ -159,7 +159,7 @@ pub struct TfMessage {
 impl Message for TfMessage {}
 
 /// rosgraph_msgs/Clock (not builtin_interfaces/Time, which ros2-client uses: same bytes, but
-/// the DDS type name must match rclcpp's subscribers; ../shared/ROS.md B6).
+/// the DDS type name must match rclcpp's subscribers).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Clock {
     pub clock: Time,

@@ -1,4 +1,4 @@
-//! The node's recorder (issue 6 items 1-2): what the node publishes and what it receives, as CDR
+//! The node's recorder: what the node publishes and what it receives, as CDR
 //! bytes, into a rosbag2 (MCAP) bag, stamped with simulated time. Thin glue over [`crate::bag`].
 //!
 //! - Outputs are encoded with the same `cdr-encoding` serializer RustDDS uses for the wire, so the

@@ -1,4 +1,4 @@
-//! Replay as input (issue 6 item 3): a bag's `/joint_states`, `~/<link>/pose`, `~/<link>/wrench_cmd`
+//! Replay as input: a bag's `/joint_states`, `~/<link>/pose`, `~/<link>/wrench_cmd`
 //! and `/tf` become the same input messages DDS would deliver, each due at a simulated time.
 //!
 //! Timing: the bag's first input message is simulated t = `replay.offset`; every later one keeps
