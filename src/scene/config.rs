@@ -1,7 +1,9 @@
 //! The scene file: typed sections, unknown keys are errors, and every error names the file and the
 //! field. All errors and tolerances are fractions (0.001 = 0.1%), never percent.
 
+use crate::sim::bodies::ContactParams;
 use crate::sim::pressure::Method;
+use crate::sim::shape_matching::MsmParams;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -138,45 +140,38 @@ pub struct FluidSection {
     pub xsph: f64,
 }
 
+/// Absent keys take [`SolverSection::default`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct SolverSection {
-    #[serde(default = "default_method")]
     pub method: Method,
     /// Allowed mean compression, a fraction (0.001 = 0.1%).
-    #[serde(default = "default_eta")]
     pub eta: f64,
-    #[serde(default = "three")]
     pub min_iterations: usize,
-    #[serde(default = "default_max_iterations")]
     pub max_iterations: usize,
     /// PCISPH: fraction of the last step's pressure to start from; 0 = Solenthaler & Pajarola.
-    #[serde(default)]
     pub warm_start: f64,
     /// WCSPH speed of sound, m/s; default sqrt(2|g|H/η), H the deepest fluid block, so that the
     /// Tait equation's compression at hydrostatic and falling-column pressures is about η.
-    #[serde(default)]
     pub speed_of_sound: Option<f64>,
     /// Pressure level every fluid particle's pressure starts from, Pa (default 0). For fluids
     /// with no free surface (a fully periodic stream), where pressure has no datum: about 2ρU²
     /// lets a wake's low pressure pull instead of opening voids.
-    #[serde(default)]
     pub background_pressure: f64,
     /// The pressure force with the reverse kernel gradient correction and its particle
     /// relaxation (default off: eq. 5 as it stands). For bodies moving slowly under a
     /// pressure head, which eq. 5's zeroth-order residue drags (see
     /// `sim::pressure::gradient_correction`).
-    #[serde(default)]
     pub gradient_correction: bool,
 }
 
 impl Default for SolverSection {
     fn default() -> Self {
         Self {
-            method: default_method(),
-            eta: default_eta(),
+            method: Method::Pcisph,
+            eta: 0.001,
             min_iterations: 3,
-            max_iterations: default_max_iterations(),
+            max_iterations: 100,
             warm_start: 0.0,
             speed_of_sound: None,
             background_pressure: 0.0,
@@ -326,53 +321,50 @@ pub struct JointMotion {
     pub phase: f64,
 }
 
+/// Absent keys take the sim's defaults ([`ContactParams::default`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct ContactSection {
     /// Coefficient of restitution in [0, 1].
-    #[serde(default = "default_restitution")]
     pub restitution: f64,
     /// Coulomb friction coefficient, ≥ 0.
-    #[serde(default = "default_friction")]
     pub friction: f64,
 }
 
 impl Default for ContactSection {
     fn default() -> Self {
+        let p = ContactParams::default();
         Self {
-            restitution: default_restitution(),
-            friction: default_friction(),
+            restitution: p.restitution,
+            friction: p.friction,
         }
     }
 }
 
+/// Absent keys take the sim's defaults ([`MsmParams::default`]), nothing pinned.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct MsmSection {
     /// Stiffness α in (0, 1].
-    #[serde(default = "default_alpha")]
     pub alpha: f64,
     /// Cluster radius, m; absent = one cluster (the paper's eq. 8-9).
-    #[serde(default)]
     pub cluster_radius: Option<f64>,
     /// Linear modes β in [0, 1]; 0 = off.
-    #[serde(default)]
     pub linear_beta: f64,
     /// Damping of motion relative to the best-fit rigid motion, 1/s.
-    #[serde(default)]
     pub damping: f64,
     /// Particles inside this box (link frame, m) are pinned to the body's drive.
-    #[serde(default)]
     pub pinned: Option<BlockSection>,
 }
 
 impl Default for MsmSection {
     fn default() -> Self {
+        let p = MsmParams::default();
         Self {
-            alpha: default_alpha(),
-            cluster_radius: None,
-            linear_beta: 0.0,
-            damping: 0.0,
+            alpha: p.alpha,
+            cluster_radius: p.cluster_radius,
+            linear_beta: p.linear_beta,
+            damping: p.damping,
             pinned: None,
         }
     }
@@ -386,15 +378,6 @@ fn yes() -> bool {
 }
 fn zero3() -> Vec<f64> {
     vec![0.0; 3]
-}
-fn default_restitution() -> f64 {
-    0.2
-}
-fn default_friction() -> f64 {
-    0.3
-}
-fn default_alpha() -> f64 {
-    0.5
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -414,20 +397,8 @@ fn default_gravity() -> Vec<f64> {
 fn one() -> f64 {
     1.0
 }
-fn three() -> usize {
-    3
-}
 fn water_density() -> f64 {
     1000.0
-}
-fn default_method() -> Method {
-    Method::Pcisph
-}
-fn default_eta() -> f64 {
-    0.001
-}
-fn default_max_iterations() -> usize {
-    100
 }
 
 /// A scene that could not be read: the file, the field (dotted path) and what is wrong.
