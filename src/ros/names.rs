@@ -11,7 +11,6 @@ pub struct Remap {
     pub to: String,
 }
 
-
 /// The node's identity on the graph.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct NodeIdentity {

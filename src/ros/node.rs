@@ -459,7 +459,8 @@ fn run_loop<const D: usize>(
             last_progress = Instant::now();
         }
         if s.params.real_time_factor > 0.0 {
-            let due = pace_wall + Duration::from_secs_f64((t - pace_sim) / s.params.real_time_factor);
+            let due =
+                pace_wall + Duration::from_secs_f64((t - pace_sim) / s.params.real_time_factor);
             let now = Instant::now();
             if due > now {
                 // Sleep in slices so a signal is noticed promptly even at small factors.
