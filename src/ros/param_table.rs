@@ -766,6 +766,56 @@ mod tests {
         assert_eq!(c.points_qos.reliability, Reliability::BestEffort);
     }
 
+    /// Each row's getter and setter reach the same field, and no other row's: a value other than
+    /// the default set through one row reads back through it and leaves every other row as it was.
+    #[test]
+    fn each_row_reads_and_writes_its_own_field() {
+        let base = NodeConfig::defaults();
+        for p in PARAMS {
+            let other = match ((p.get)(&base), p.range) {
+                (V::Double(d), _) => V::Double(d + 1.5),
+                (V::NotSet, _) if p.ty == ParamType::Double => V::Double(2.5),
+                (V::Integer(i), _) => V::Integer(i + 2),
+                (V::Bool(_), Range::FalseOnly) => continue,
+                (V::Bool(b), _) => V::Bool(!b),
+                (V::String(s), Range::OneOf(all)) => V::String(
+                    all.iter()
+                        .find(|a| **a != s)
+                        .expect("two choices")
+                        .to_string(),
+                ),
+                (_, _) if p.ty == ParamType::String => V::String("other_frame".into()),
+                (_, _) if p.ty == ParamType::StringArray => V::StringArray(vec!["/tf".into()]),
+                (v, _) => panic!("{}: no other value for {v:?}", p.name),
+            };
+            let mut c = base.clone();
+            c.apply(p, other.clone(), &Source::CommandLine)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            assert_eq!((p.get)(&c), other, "{} reads back what it set", p.name);
+            for q in PARAMS.iter().filter(|q| q.name != p.name) {
+                assert_eq!(
+                    (q.get)(&c),
+                    (q.get)(&base),
+                    "setting {} changed {}",
+                    p.name,
+                    q.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn runtime_settings_are_checked_by_the_table() {
+        let mut c = NodeConfig::defaults();
+        assert!(c.set("cloud_rate", V::Integer(10)).is_ok());
+        assert_eq!(c.cloud_rate, 10.0);
+        assert!(c.set("cloud_rate", V::Double(-1.0)).is_err());
+        assert!(c.set("cloud_decimation", V::Double(2.0)).is_err());
+        assert!(c.set("pose_speed_limit", V::Double(0.0)).is_err());
+        assert!(c.set("threads", V::Integer(2)).is_err(), "read-only");
+        assert_eq!(c.cloud_rate, 10.0);
+    }
+
     #[test]
     fn record_path_date() {
         let t = std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_700_000_000);
