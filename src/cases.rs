@@ -394,7 +394,7 @@ fn run_world<const D: usize>(
         }
         Measure::Wake => {
             let c = w.bodies.list[0].pose.translation.vector;
-            let c = crate::sim::bodies::to_sim::<D>(&c);
+            let c = crate::sim::axes::to_sim::<D>(&c);
             let mut e = crate::sim::Vect::<D>::zeros();
             e[0] = 1.0;
             out.insert(

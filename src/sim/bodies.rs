@@ -8,7 +8,7 @@
 //! (x, 0, z), rotations about y only); particles are converted to the simulation's `Vect<D>`.
 
 use super::axes::space_axes;
-pub use super::axes::{from_sim, to_sim};
+use super::axes::{from_sim, to_sim};
 use super::body::point;
 pub use super::body::{Body, BodyKind, ContactParams, Deformable, Drive, Wrench};
 use super::boundary::Boundary;
