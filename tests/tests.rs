@@ -1,6 +1,6 @@
 //! Integration tests: one binary, a module per area. Physics tests compare against published or
-//! analytic references (../shared/reference); tolerances come from the issues, not from today's
-//! output. Run in release (`[profile.test] opt-level = 3`).
+//! analytic references (their copies in the repository); tolerances come from the references, not
+//! from today's output. Run in release (`[profile.test] opt-level = 3`).
 
 mod bodies;
 mod cylinder;
