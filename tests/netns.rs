@@ -1,31 +1,111 @@
 //! Running DDS tests inside a private network namespace (the project's network rule): a test
 //! re-executes itself, exactly, under `unshare -n` (or `unshare -rn` without root) with only
-//! loopback up, so no packet reaches a real network. Where neither is allowed, or the peers'
-//! Python is missing, the test skips with a message, unless FLUID_NODE_REQUIRE_PEERS=1 (set by
-//! .ci/run), where a skip is a failure.
+//! loopback up, so no packet reaches a real network; the parent checks that the child ran exactly
+//! that one test. The independent Python peers live in a venv that the first test to need it
+//! creates (`target/peers-venv`, the pinned packages, behind a file lock so parallel tests share
+//! one). Nothing here skips: a machine that cannot give a namespace or the venv fails the test
+//! with the command that fixes it.
 
+use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const IN_NETNS: &str = "FLUID_NODE_TEST_IN_NETNS";
 
-pub fn require_peers() -> bool {
-    std::env::var("FLUID_NODE_REQUIRE_PEERS").is_ok_and(|v| v == "1")
+/// The peers' packages, pinned: Cyclone DDS for Python (the node's DDS interop test), and the bag
+/// readers mcap + mcap-ros2-support and rosbags (the recorder's tests).
+pub const PEER_PACKAGES: &[&str] = &[
+    "cyclonedds==11.0.1",
+    "mcap==1.6.0",
+    "mcap-ros2-support==0.6.0",
+    "rosbags==0.11.9",
+];
+const PEER_MODULES: &str = "cyclonedds.domain, mcap, mcap_ros2.decoder, rosbags.highlevel";
+
+fn imports(python: &Path) -> bool {
+    Command::new(python)
+        .args(["-c", &format!("import {PEER_MODULES}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
 }
 
-pub fn skip(why: &str) {
-    assert!(!require_peers(), "FLUID_NODE_REQUIRE_PEERS=1 but {why}");
-    eprintln!("skipping: {why}");
+/// The peers' Python: `FLUID_NODE_PYTHON` where set (it must import every peer module), else
+/// `target/peers-venv`, created or completed here on first use. Call it before [`enter`]: the
+/// venv installs from the package registry, which the namespace cannot reach.
+pub fn peers_python() -> PathBuf {
+    if let Some(p) = std::env::var_os("FLUID_NODE_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(
+            imports(&p),
+            "FLUID_NODE_PYTHON={} cannot import {PEER_MODULES}; unset it and the tests make \
+             target/peers-venv themselves",
+            p.display()
+        );
+        return p;
+    }
+    let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
+    let venv = target.join("peers-venv");
+    let python = venv.join("bin/python");
+    if imports(&python) {
+        return python;
+    }
+    std::fs::create_dir_all(&target).expect("target/");
+    let lock = File::create(target.join("peers-venv.lock")).expect("target/peers-venv.lock");
+    lock.lock().expect("lock target/peers-venv.lock");
+    if !imports(&python) {
+        let fix = format!(
+            "python3 -m venv target/peers-venv && target/peers-venv/bin/pip install {}",
+            PEER_PACKAGES.join(" ")
+        );
+        let made = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .output();
+        match made {
+            Ok(o) if o.status.success() => {}
+            Ok(o) => panic!(
+                "python3 -m venv target/peers-venv failed:\n{}\nInstall Python's venv module \
+                 (Debian: apt-get install python3-venv), then run the tests again",
+                String::from_utf8_lossy(&o.stderr)
+            ),
+            Err(e) => panic!(
+                "no python3 ({e}): install Python 3 with its venv module (Debian: apt-get \
+                 install python3 python3-venv), then run the tests again"
+            ),
+        }
+        let out = Command::new(&python)
+            .args(["-m", "pip", "install", "-q", "--disable-pip-version-check"])
+            .args(PEER_PACKAGES)
+            .output()
+            .expect("run the venv's pip");
+        assert!(
+            out.status.success(),
+            "installing the peers failed:\n{}\nFix the cause and run: {fix}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            imports(&python),
+            "the peers' venv cannot import {PEER_MODULES}; run: {fix}"
+        );
+    }
+    python
 }
 
 /// `unshare` flags that give a private network namespace here.
-pub fn namespace_flags() -> Option<&'static str> {
-    ["-n", "-rn"].into_iter().find(|f| {
-        Command::new("unshare")
-            .args([f, "true"])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
+pub fn namespace_flags() -> &'static str {
+    ["-n", "-rn"]
+        .into_iter()
+        .find(|f| {
+            Command::new("unshare")
+                .args([f, "true"])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .expect(
+            "neither `unshare -n` nor `unshare -rn` gives a private network namespace here: run \
+             the tests as root, or allow unprivileged user namespaces \
+             (sysctl kernel.unprivileged_userns_clone=1); util-linux provides unshare",
+        )
 }
 
 /// True inside the namespace: the caller does the test's work there. Outside, runs test `name`
@@ -42,12 +122,9 @@ pub fn enter(name: &str, env: &[(&str, &str)]) -> bool {
         }
         return true;
     }
-    let Some(flags) = namespace_flags() else {
-        skip("neither `unshare -n` nor `unshare -rn` is allowed here");
-        return false;
-    };
+    let flags = namespace_flags();
     let exe = std::env::current_exe().expect("test binary path");
-    let status = Command::new("unshare")
+    let out = Command::new("unshare")
         .args([
             flags,
             "bash",
@@ -65,28 +142,22 @@ pub fn enter(name: &str, env: &[(&str, &str)]) -> bool {
         ])
         .env(IN_NETNS, "1")
         .envs(env.iter().copied())
-        .status()
+        .output()
         .expect("run unshare");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    print!("{stdout}");
+    eprint!("{}", String::from_utf8_lossy(&out.stderr));
     assert!(
-        status.success(),
+        out.status.success(),
         "{name} failed inside the network namespace"
     );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("test result: ok. 1 passed;")),
+        "{name}: the namespace's child ran no test (is the name right?)"
+    );
     false
-}
-
-/// The peers' Python (FLUID_NODE_PYTHON, else the venv .ci/run makes) if it imports `modules`
-/// (a comma-separated Python import list).
-pub fn peer_python(modules: &str) -> Option<PathBuf> {
-    let p = std::env::var_os("FLUID_NODE_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("target/peers-venv/bin/python")
-        });
-    let ok = Command::new(&p)
-        .args(["-c", &format!("import {modules}")])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    ok.then_some(p)
 }
 
 /// A fresh, empty scratch directory for one test.

@@ -6,18 +6,16 @@
 //! The node speaks DDS, so each test runs inside a private network namespace (tests/netns.rs).
 //! Runs are short and coarse on purpose: the node tests share 1.5 minutes of the test budget.
 
-use crate::netns::{enter, peer_python, scratch, skip};
+use crate::netns::{enter, peers_python, scratch};
 use fluid_node::bag::{read_messages, BagMessage, BagWriter, Provenance, Qos, TopicSpec};
 use fluid_node::ros::msgs::{from_cdr, to_cdr, Header, JointState, TfMessage, Time};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-
-const READERS: &str = "mcap, mcap_ros2.decoder, rosbags.highlevel";
 
 fn node() -> Command {
     Command::new(env!("CARGO_BIN_EXE_fluid_node"))
@@ -186,25 +184,16 @@ fn sum_parts(parts: &Value) -> BTreeMap<String, u64> {
     total
 }
 
-fn python_or_skip() -> Option<PathBuf> {
-    let p = peer_python(READERS);
-    if p.is_none() {
-        skip("no Python with mcap, mcap-ros2-support and rosbags (run .ci/run)");
-    }
-    p
-}
-
 #[test]
 fn bag_sigint_split_in_parts_passes_both_readers() {
+    // The venv installs from the registry, outside the namespace.
+    let python = peers_python();
     if !enter(
         "node_bag::bag_sigint_split_in_parts_passes_both_readers",
         &[],
     ) {
         return;
     }
-    let Some(python) = python_or_skip() else {
-        return;
-    };
     let dir = scratch("bag_sigint");
     let bag = dir.join("run");
     let args = ros_args(&[
@@ -295,15 +284,14 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
 
 #[test]
 fn bag_kill_9_then_recover_keeps_what_was_flushed() {
+    // The venv installs from the registry, outside the namespace.
+    let python = peers_python();
     if !enter(
         "node_bag::bag_kill_9_then_recover_keeps_what_was_flushed",
         &[],
     ) {
         return;
     }
-    let Some(python) = python_or_skip() else {
-        return;
-    };
     let dir = scratch("bag_kill");
     let bag = dir.join("killed");
     let run = start(&ros_args(&[
@@ -524,9 +512,10 @@ fn bag_full_disk_is_a_warning_and_loses_nothing_flushed() {
         .args(["-m", "true"])
         .status()
         .is_ok_and(|s| s.success());
-    if !mounts {
-        return skip("no private mount namespace (`unshare -m`) for a small tmpfs");
-    }
+    assert!(
+        mounts,
+        "no private mount namespace (`unshare -m`) for a small tmpfs: run the tests as root"
+    );
     let dir = scratch("bag_full");
     const SCRIPT: &str = r#"
 set -u

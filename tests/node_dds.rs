@@ -4,15 +4,14 @@
 //! cleanly within 2 s.
 //!
 //! Every DDS process runs inside one private network namespace (`unshare -n`, or `unshare -rn`
-//! without root) with only loopback up, so no packet reaches a real network. Where neither is
-//! allowed, or the peer's Python is missing, the test skips with a message, unless
-//! FLUID_NODE_REQUIRE_PEERS=1 (set by .ci/run), where a skip is a failure.
+//! without root) with only loopback up, so no packet reaches a real network. The peer's Python is
+//! the tests' own venv (tests/netns.rs makes it on first use).
 
 use fluid_node::ros::msgs::{from_cdr, JointState, PoseStamped};
 use std::path::Path;
 use std::process::Command;
 
-use crate::netns::{namespace_flags, peer_python, skip};
+use crate::netns::{namespace_flags, peers_python};
 
 const SCRIPT: &str = r#"
 set -u
@@ -41,12 +40,8 @@ fn value(out: &str, key: &str) -> i64 {
 
 #[test]
 fn node_dds_interop_with_a_cyclone_peer_and_clean_signals() {
-    let Some(python) = peer_python("cyclonedds.domain") else {
-        return skip("no Python with cyclonedds (run .ci/run, or set FLUID_NODE_PYTHON)");
-    };
-    let Some(flags) = namespace_flags() else {
-        return skip("neither `unshare -n` nor `unshare -rn` is allowed here");
-    };
+    let python = peers_python();
+    let flags = namespace_flags();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/peers");
     let log = std::env::temp_dir().join(format!("fluid_node_dds_{}", std::process::id()));
     let bags = crate::netns::scratch("dds_bags");
