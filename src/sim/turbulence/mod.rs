@@ -363,8 +363,9 @@ impl<const D: usize> Turbulence<D> {
             });
     }
 
-    /// The instantaneous-velocity addition for the position update.
-    pub(crate) fn uv(&self) -> &[Vect<D>] {
+    /// The fluctuating velocity u^v of eq. 13 per fluid particle, m/s: the instantaneous-velocity
+    /// addition for the position update.
+    pub fn uv(&self) -> &[Vect<D>] {
         &self.uv
     }
 }
