@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Starts fluid_node with the project's params file and the same remaps as the launch files.
-# Extra arguments are passed on as ros-args, e.g.:
+# Starts fluid_node from this checkout, without a ROS install, as the package's launch files do:
+# the params file launch/fluid_node_params.yaml and no remaps. Extra arguments are passed on as
+# ros-args, e.g.:
 #   launch_scripts/run_fluid_node.sh -p scene:=config/dambreak3d.yaml -p duration:=2
 # On a machine that must not send DDS packets to the network, run it inside a private network
 # namespace:  unshare -n bash -c 'ip link set lo up; launch_scripts/run_fluid_node.sh'
@@ -10,8 +11,4 @@ bin="${FLUID_NODE_BIN:-$root/target/release/fluid_node}"
 if [ ! -x "$bin" ]; then
   (cd "$root" && cargo build --release --bin fluid_node)
 fi
-exec "$bin" --ros-args \
-  --params-file "$root/launch_scripts/fluid_node_params.yaml" \
-  -r /fluid_node/points:=/fluid/points \
-  -r /fluid_node/solid_points:=/fluid/solid_points \
-  "$@"
+exec "$bin" --ros-args --params-file "$root/launch/fluid_node_params.yaml" "$@"

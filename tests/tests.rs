@@ -16,6 +16,7 @@ mod node_services;
 mod paper_scenes;
 mod render;
 mod robot;
+mod ros_package;
 mod state_hashes;
 mod sweep;
 mod turbulence;

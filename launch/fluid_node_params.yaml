@@ -1,5 +1,8 @@
 # Node parameters for fluid_node (`fluid_node --help` lists them all, with types, defaults and
-# units). The launch scripts in launch_scripts/ pass this file with --params-file.
+# units). The launch files in this directory and launch_scripts/run_fluid_node.sh pass this file
+# with --params-file; `params:=<file>` passes another. Set `scene:` here to run another scene
+# (the installed scenes are in share/fluid_node/config/); without one the node runs its embedded
+# default scene.
 /**:
   ros__parameters:
     world_frame: world
