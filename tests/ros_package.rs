@@ -120,11 +120,21 @@ fn cargo_metadata_installs_the_share_directory() {
     let mut names = BTreeSet::new();
     for e in &entries {
         assert!(repo().join(e).exists(), "install_to_share entry {e} exists");
-        let name = Path::new(e).file_name().unwrap().to_string_lossy().to_string();
-        assert!(names.insert(name.clone()), "two entries install to share/fluid_node/{name}");
+        let name = Path::new(e)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        assert!(
+            names.insert(name.clone()),
+            "two entries install to share/fluid_node/{name}"
+        );
     }
     for dir in ["launch", "config", "rviz", "urdf/meshes"] {
-        assert!(entries.iter().any(|e| e == dir), "install_to_share lists {dir}");
+        assert!(
+            entries.iter().any(|e| e == dir),
+            "install_to_share lists {dir}"
+        );
     }
     // Every URDF lands directly in share/fluid_node/, where package://fluid_node/<file> resolves.
     for f in std::fs::read_dir(repo().join("urdf")).unwrap() {
@@ -179,7 +189,12 @@ fn launch_files_start_the_installed_node_without_remaps() {
     let py = repo().join("launch/fluid_node.launch.py");
     let nodes = python_launch_nodes(&py);
     let main: Vec<_> = nodes.iter().filter(|n| n.0 == "fluid_node").collect();
-    assert_eq!(main.len(), 1, "one fluid_node Node in {}: {nodes:?}", py.display());
+    assert_eq!(
+        main.len(),
+        1,
+        "one fluid_node Node in {}: {nodes:?}",
+        py.display()
+    );
     assert_eq!(main[0].1, "fluid_node");
     assert!(main[0].2.contains(&"parameters".to_string()));
     assert!(
@@ -187,7 +202,9 @@ fn launch_files_start_the_installed_node_without_remaps() {
         "the launch files remap nothing, so the topics are the documented ones"
     );
     assert!(
-        nodes.iter().any(|n| n.0 == "rviz2" && n.1 == "rviz2" && n.2.contains(&"condition".to_string())),
+        nodes
+            .iter()
+            .any(|n| n.0 == "rviz2" && n.1 == "rviz2" && n.2.contains(&"condition".to_string())),
         "rviz2 started on a condition: {nodes:?}"
     );
     let py_text = read("launch/fluid_node.launch.py");
@@ -198,16 +215,23 @@ fn launch_files_start_the_installed_node_without_remaps() {
         "[share, \"rviz\", \"fluid_node.rviz\"]",
         "[share, \"launch\", \"fluid_node_params.yaml\"]",
     ] {
-        assert!(py_text.contains(needle), "fluid_node.launch.py has {needle}");
+        assert!(
+            py_text.contains(needle),
+            "fluid_node.launch.py has {needle}"
+        );
     }
 
     let xml = without_comments(&read("launch/fluid_node.launch.xml"));
     assert_eq!(
-        xml.matches("<node pkg=\"fluid_node\" exec=\"fluid_node\"").count(),
+        xml.matches("<node pkg=\"fluid_node\" exec=\"fluid_node\"")
+            .count(),
         1,
         "one <node pkg=\"fluid_node\" exec=\"fluid_node\"> in fluid_node.launch.xml"
     );
-    assert!(!xml.contains("<remap"), "fluid_node.launch.xml remaps nothing");
+    assert!(
+        !xml.contains("<remap"),
+        "fluid_node.launch.xml remaps nothing"
+    );
     for needle in [
         "<arg name=\"params\" default=\"$(find-pkg-share fluid_node)/launch/fluid_node_params.yaml\"",
         "<arg name=\"rviz\" default=\"false\"",
@@ -253,7 +277,10 @@ fn rviz_config_shows_what_the_default_scene_publishes() {
         .find(|p| p.name == "world_frame")
         .and_then(|p| p.default)
         .expect("world_frame has a default");
-    assert_eq!(text(get(manager, "Global Options"), "Fixed Frame"), world_frame);
+    assert_eq!(
+        text(get(manager, "Global Options"), "Fixed Frame"),
+        world_frame
+    );
     let displays = get(manager, "Displays").as_sequence().expect("a list");
     let enabled = |d: &&Value| d.get("Enabled").and_then(Value::as_bool) == Some(true);
     let of_class = |class: &str| -> Vec<&Value> {
@@ -267,8 +294,15 @@ fn rviz_config_shows_what_the_default_scene_publishes() {
         let found: Vec<&Value> = of_class(class)
             .into_iter()
             .filter(|d| {
-                let key = if class.ends_with("/RobotModel") { "Description Topic" } else { "Topic" };
-                d.get(key).and_then(|t| t.get("Value")).and_then(Value::as_str) == Some(topic)
+                let key = if class.ends_with("/RobotModel") {
+                    "Description Topic"
+                } else {
+                    "Topic"
+                };
+                d.get(key)
+                    .and_then(|t| t.get("Value"))
+                    .and_then(Value::as_str)
+                    == Some(topic)
             })
             .collect();
         assert_eq!(found.len(), 1, "one enabled {class} display on {topic}");
@@ -292,7 +326,10 @@ fn rviz_config_shows_what_the_default_scene_publishes() {
         .iter()
         .map(|b| me.expand(&format!("~/{}/wrench", b.name)))
         .collect();
-    assert!(!wrench_topics.is_empty(), "the default scene has coupled links");
+    assert!(
+        !wrench_topics.is_empty(),
+        "the default scene has coupled links"
+    );
     let points = me.expand("~/points");
     let solid_points = me.expand("~/solid_points");
     let robot_description = me.expand("/robot_description");
@@ -306,13 +343,19 @@ fn rviz_config_shows_what_the_default_scene_publishes() {
     assert_eq!(points_reliability, "best_effort");
     for topic in [&points, &solid_points] {
         let d = on_topic("rviz_default_plugins/PointCloud2", topic);
-        assert_eq!(text(get(d, "Topic"), "Reliability Policy"), "Best Effort", "{topic}");
+        assert_eq!(
+            text(get(d, "Topic"), "Reliability Policy"),
+            "Best Effort",
+            "{topic}"
+        );
     }
     let fluid = on_topic("rviz_default_plugins/PointCloud2", &points);
     assert_eq!(text(fluid, "Color Transformer"), "Intensity");
     assert_eq!(text(fluid, "Channel Name"), "vorticity");
     assert!(
-        fluid_node::ros::cloud::fields().iter().any(|f| f.name == "vorticity"),
+        fluid_node::ros::cloud::fields()
+            .iter()
+            .any(|f| f.name == "vorticity"),
         "the cloud has a vorticity field"
     );
 
@@ -335,7 +378,10 @@ fn rviz_config_shows_what_the_default_scene_publishes() {
         .map(|d| text(get(d, "Topic"), "Value"))
         .collect();
     let want: BTreeSet<&str> = wrench_topics.iter().map(String::as_str).collect();
-    assert_eq!(wrenches, want, "a Wrench display per coupled link of the default scene");
+    assert_eq!(
+        wrenches, want,
+        "a Wrench display per coupled link of the default scene"
+    );
     assert_eq!(of_class("rviz_default_plugins/PointCloud2").len(), 2);
     assert_eq!(of_class("rviz_default_plugins/RobotModel").len(), 1);
 }
