@@ -256,6 +256,7 @@ fn run_world<const D: usize>(
     };
     let mut step_ms = Vec::new();
     let (mut iters, mut err_avg, mut err_max, mut dt_sum, mut timed) = (0.0, 0.0, 0.0, 0.0, 0u64);
+    let (mut div_iters, mut wall_s) = (0.0, 0.0);
     let mut stage = [0.0f64; 9];
     let mut samples = vec![dambreak::measure(w)];
     let mut forces = hydrostatic::ForceAverager::default();
@@ -277,6 +278,8 @@ fn run_world<const D: usize>(
         if w.steps() > opts.warmup_steps {
             step_ms.push(elapsed);
             iters += st.iterations as f64;
+            div_iters += st.divergence_iterations as f64;
+            wall_s += elapsed * 1e-3;
             err_avg += st.density_error_avg as f64;
             err_max += st.density_error_max as f64;
             dt_sum += st.dt as f64;
@@ -328,6 +331,14 @@ fn run_world<const D: usize>(
     out.insert("sim_time".into(), json!(w.time()));
     out.insert("ms_per_step".into(), json!(median(&mut step_ms)));
     out.insert("iterations".into(), json!(iters / n));
+    if w.params.method == Method::Dfsph {
+        out.insert("divergence_iterations".into(), json!(div_iters / n));
+    }
+    // Simulated seconds per wall second over the timed steps: 1 is real time.
+    out.insert(
+        "sim_s_per_wall_s".into(),
+        json!(if wall_s > 0.0 { dt_sum / wall_s } else { 0.0 }),
+    );
     out.insert("density_error_avg".into(), json!(err_avg / n));
     out.insert("density_error_max".into(), json!(err_max / n));
     out.insert(

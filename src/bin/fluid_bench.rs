@@ -122,8 +122,9 @@ fn parse_turbulence(s: &str) -> Result<Turbulence, String> {
 fn parse_method(s: &str) -> Result<Method, String> {
     match s {
         "pcisph" => Ok(Method::Pcisph),
+        "dfsph" => Ok(Method::Dfsph),
         "wcsph" => Ok(Method::Wcsph),
-        _ => Err(format!("unknown method '{s}' (pcisph|wcsph)")),
+        _ => Err(format!("unknown method '{s}' (pcisph|dfsph|wcsph)")),
     }
 }
 

@@ -121,9 +121,9 @@ fn run() -> anyhow::Result<()> {
     let radius = spacing / 2.0;
     let smoothing = support / (2.0 * radius);
     let mut solver: DFSPHSolver = DFSPHSolver::new();
-    solver.max_density_error = p.pcisph.eta;
-    solver.min_pressure_iter = p.pcisph.min_iterations;
-    solver.max_pressure_iter = p.pcisph.max_iterations;
+    solver.max_density_error = p.solve.eta;
+    solver.min_pressure_iter = p.solve.min_iterations;
+    solver.max_pressure_iter = p.solve.max_iterations;
     let mut world = LiquidWorld::new(solver, radius, smoothing, 1.0);
     let densities = Arc::new(Mutex::new(Vec::new()));
     let mut fluid = Fluid::new(fluid_x, radius, rho0, Default::default());

@@ -487,7 +487,7 @@ fn run_loop<const D: usize>(
 fn warn_unconverged<const D: usize>(w: &World<D>, count: u64, last_error: crate::sim::Real) {
     eprintln!(
         "fluid_node: warning: {count} pressure solves stopped at solver.max_iterations = {} short of solver.eta = {} since the last warning; last mean compression {last_error:.5}",
-        w.params.pcisph.max_iterations, w.params.pcisph.eta
+        w.params.solve.max_iterations, w.params.solve.eta
     );
 }
 

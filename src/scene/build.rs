@@ -8,7 +8,7 @@ use crate::sim::domain::Domain;
 use crate::sim::drive::{DampingZone, FlowDrive};
 use crate::sim::lattice;
 use crate::sim::params::WorldParams;
-use crate::sim::pressure::pcisph::PcisphParams;
+use crate::sim::pressure::pcisph::SolveParams;
 use crate::sim::turbulence::TurbulenceParams;
 use crate::sim::world::{World, WorldError};
 use crate::sim::{Real, Vect};
@@ -114,9 +114,10 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         viscosity: scene.fluid.viscosity as Real,
         xsph: scene.fluid.xsph as Real,
         method: scene.solver.method,
-        pcisph: PcisphParams {
+        solve: SolveParams {
             eta: scene.solver.eta as Real,
-            min_iterations: scene.solver.min_iterations,
+            eta_divergence: scene.solver.eta_divergence() as Real,
+            min_iterations: scene.solver.min_iterations(),
             max_iterations: scene.solver.max_iterations,
             warm_start: scene.solver.warm_start as Real,
         },

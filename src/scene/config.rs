@@ -147,7 +147,12 @@ pub struct SolverSection {
     pub method: Method,
     /// Allowed mean compression, a fraction (0.001 = 0.1%).
     pub eta: f64,
-    pub min_iterations: usize,
+    /// DFSPH: allowed mean divergence error, as the density change it predicts over one step
+    /// relative to ρ0; default `eta`.
+    pub eta_divergence: Option<f64>,
+    /// Density-solve iterations at least; default 3 for PCISPH, 2 for DFSPH (its density solve
+    /// starts from the last step's pressure, as SPlisHSPlasH's does).
+    pub min_iterations: Option<usize>,
     pub max_iterations: usize,
     /// PCISPH: fraction of the last step's pressure to start from; 0 = Solenthaler & Pajarola.
     pub warm_start: f64,
@@ -165,12 +170,26 @@ pub struct SolverSection {
     pub gradient_correction: bool,
 }
 
+impl SolverSection {
+    pub fn min_iterations(&self) -> usize {
+        self.min_iterations.unwrap_or(match self.method {
+            Method::Dfsph => 2,
+            Method::Pcisph | Method::Wcsph => 3,
+        })
+    }
+
+    pub fn eta_divergence(&self) -> f64 {
+        self.eta_divergence.unwrap_or(self.eta)
+    }
+}
+
 impl Default for SolverSection {
     fn default() -> Self {
         Self {
             method: Method::Pcisph,
             eta: 0.001,
-            min_iterations: 3,
+            eta_divergence: None,
+            min_iterations: None,
             max_iterations: 100,
             warm_start: 0.0,
             speed_of_sound: None,
@@ -511,10 +530,18 @@ impl Scene {
                 "must be a fraction in (0, 1), e.g. 0.001 for 0.1%",
             );
         }
-        if self.solver.min_iterations < 1 {
+        if let Some(eta) = self.solver.eta_divergence {
+            if !(eta > 0.0 && eta < 1.0) {
+                return e(
+                    "solver.eta_divergence",
+                    "must be a fraction in (0, 1), e.g. 0.001 for 0.1%",
+                );
+            }
+        }
+        if self.solver.min_iterations() < 1 {
             return e("solver.min_iterations", "must be at least 1");
         }
-        if self.solver.max_iterations < self.solver.min_iterations {
+        if self.solver.max_iterations < self.solver.min_iterations() {
             return e("solver.max_iterations", "must be ≥ solver.min_iterations");
         }
         if !(0.0..=1.0).contains(&self.solver.warm_start) {
@@ -804,7 +831,7 @@ mod tests {
         let s = Scene::from_yaml(MIN, "scene.yaml", &[]).unwrap();
         assert_eq!(s.support(), 0.02);
         assert_eq!(s.solver.method, Method::Pcisph);
-        assert_eq!(s.solver.min_iterations, 3);
+        assert_eq!(s.solver.min_iterations(), 3);
         assert_eq!(s.fluid.rest_density, 1000.0);
         assert_eq!(s.gravity, vec![0.0, 0.0, -9.81]);
     }

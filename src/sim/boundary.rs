@@ -292,11 +292,23 @@ impl WallPressureTerms {
     /// Wall pressure from the fluid pressure `p` into `out`, over the lists the terms were
     /// made for.
     pub fn extrapolate(&self, bf: &NeighbourLists, p: &[Real], out: &mut [Real]) {
+        self.extrapolate_with(bf, p, true, out)
+    }
+
+    /// As `extrapolate`, with the hydrostatic term ĝ_b or without it (`gravity` false: the wall
+    /// pressure of a pressure field that balances no gravity, as DFSPH's divergence solve's).
+    pub fn extrapolate_with(
+        &self,
+        bf: &NeighbourLists,
+        p: &[Real],
+        gravity: bool,
+        out: &mut [Real],
+    ) {
         out.par_iter_mut()
             .enumerate()
             .with_min_len(1024)
             .for_each(|(b, pb)| {
-                let mut s = self.gravity_term[b];
+                let mut s = if gravity { self.gravity_term[b] } else { 0.0 };
                 for (&f, &w) in bf.of(b).iter().zip(bf.values_of(&self.weights, b)) {
                     s += w * p[f as usize];
                 }

@@ -13,6 +13,9 @@ pub struct Fluid<const D: usize> {
     pub density: Vec<Real>,
     /// Pressure from the last solve, Pa (2D: N/m).
     pub pressure: Vec<Real>,
+    /// DFSPH: the divergence solve's part of `pressure`, Pa, kept for its warm start; empty for
+    /// the other methods.
+    pub divergence_pressure: Vec<Real>,
     /// Non-pressure acceleration (gravity, viscosity, XSPH), m/s².
     pub accel: Vec<Vect<D>>,
     /// Pressure acceleration, m/s².
@@ -32,6 +35,7 @@ impl<const D: usize> Fluid<D> {
             v: vec![Vect::zeros(); n],
             density: vec![rest_density; n],
             pressure: vec![0.0; n],
+            divergence_pressure: Vec::new(),
             accel: vec![Vect::zeros(); n],
             pressure_accel: vec![Vect::zeros(); n],
             id: (0..n as u32).collect(),
@@ -59,6 +63,9 @@ impl<const D: usize> Fluid<D> {
         apply(&mut self.v, perm);
         apply(&mut self.density, perm);
         apply(&mut self.pressure, perm);
+        if !self.divergence_pressure.is_empty() {
+            apply(&mut self.divergence_pressure, perm);
+        }
         apply(&mut self.accel, perm);
         apply(&mut self.pressure_accel, perm);
         apply(&mut self.id, perm);

@@ -1,7 +1,7 @@
 //! The parameters of a world: the physics' settings as one typed struct.
 
 use super::drive::FlowDrive;
-use super::pressure::pcisph::PcisphParams;
+use super::pressure::pcisph::SolveParams;
 use super::pressure::Method;
 use super::turbulence::TurbulenceParams;
 use super::{Real, Vect};
@@ -20,7 +20,8 @@ pub struct WorldParams<const D: usize> {
     /// XSPH ε (0 = off).
     pub xsph: Real,
     pub method: Method,
-    pub pcisph: PcisphParams,
+    /// Convergence of the iterative solvers (PCISPH, DFSPH).
+    pub solve: SolveParams,
     /// WCSPH speed of sound, m/s.
     pub speed_of_sound: Real,
     /// Largest (or fixed) Δt, s.

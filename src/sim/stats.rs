@@ -9,7 +9,10 @@ pub struct StepStats {
     /// Time at the end of the step, s.
     pub time: f64,
     pub dt: Real,
+    /// Density-solve iterations (PCISPH, DFSPH's density solve; 1 for WCSPH).
     pub iterations: usize,
+    /// DFSPH's divergence-solve iterations (0 for the other methods).
+    pub divergence_iterations: usize,
     /// PCISPH: mean compression of the last prediction.
     pub predicted_error: Real,
     pub hit_max_iterations: bool,

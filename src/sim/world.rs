@@ -67,6 +67,9 @@ pub struct World<const D: usize> {
     /// The moving solids' prediction over the step, which the pressure solve couples to.
     solids: CoupledSolids<D>,
     pressure: PressureSolver<D>,
+    /// The turbulence velocity u^v this step moves the fluid with: the pressure solve predicts
+    /// with it and the update applies it (empty without turbulence).
+    uv_step: Vec<Vect<D>>,
 }
 
 /// Steps between Morton reorderings of the fluid arrays.
@@ -132,6 +135,7 @@ impl<const D: usize> World<D> {
             correction: GradientCorrection::default(),
             forces: NonPressureForces::default(),
             solids: CoupledSolids::default(),
+            uv_step: Vec::new(),
         })
     }
 
@@ -174,7 +178,7 @@ impl<const D: usize> World<D> {
         let c = c_b
             + match self.params.method {
                 Method::Wcsph => self.params.speed_of_sound,
-                Method::Pcisph => 0.0,
+                Method::Pcisph | Method::Dfsph => 0.0,
             };
         cfl_dt(
             self.params.dt_max,
@@ -338,9 +342,22 @@ impl<const D: usize> World<D> {
         st.forces_ms += ms(t0);
     }
 
-    /// The pressure solve (PCISPH or WCSPH), with the moving solids coupled inside it.
+    /// The pressure solve (PCISPH, DFSPH or WCSPH), with the moving solids coupled inside it.
+    ///
+    /// The turbulence velocity enters the solve's prediction, so that the compression u^v Δt
+    /// makes next to a body is corrected in the step that makes it (the paper's u = U + u^v,
+    /// Sec. IV). It is the u^v of the turbulence state the step starts from (the stages below
+    /// compute the next one from this step's flow), and the update moves the fluid with that
+    /// same u^v: the solve corrects exactly the displacement the step takes. Applied after the
+    /// solve, u^v pushed particles into the arm of the default scene unopposed until the next
+    /// step's solve.
     fn solve_pressure(&mut self, dt: Real, st: &mut StepStats) {
         let t0 = Instant::now();
+        if let Some(turb) = &self.turbulence {
+            self.uv_step.clear();
+            self.uv_step.extend_from_slice(turb.uv());
+            self.uv_step.resize(self.fluid.len(), Vect::zeros());
+        }
         let corrected = self.params.gradient_correction;
         let (b, shifts) = if corrected {
             (self.correction.matrices(), self.correction.shifts())
@@ -355,8 +372,10 @@ impl<const D: usize> World<D> {
             &self.params,
             &mut self.solids,
             shifts,
+            &self.uv_step,
         );
         st.iterations = report.iterations;
+        st.divergence_iterations = report.divergence_iterations;
         st.predicted_error = report.predicted_error;
         st.hit_max_iterations = report.hit_max_iterations;
         st.pressure_ms = ms(t0);
@@ -468,7 +487,7 @@ impl<const D: usize> World<D> {
                 f.v.par_iter_mut()
                     .zip(f.x.par_iter_mut())
                     .zip(f.accel.par_iter().zip(f.pressure_accel.par_iter()))
-                    .zip(turb.uv().par_iter().zip(wrapped.par_iter_mut()))
+                    .zip(self.uv_step.par_iter().zip(wrapped.par_iter_mut()))
                     .with_min_len(1024)
                     .for_each(|(((v, x), (a, ap)), (uv, w))| {
                         *v = (*v + (a + ap) * dt) * damp;

@@ -29,7 +29,7 @@ pub struct Spec {
 #[serde(deny_unknown_fields)]
 pub struct Variant {
     pub name: String,
-    /// pcisph or wcsph (default: the case's).
+    /// pcisph, dfsph or wcsph (default: the case's).
     #[serde(default)]
     pub method: Option<String>,
     /// Turbulence on or off (default: the case's).
@@ -212,8 +212,9 @@ impl Spec {
 pub fn parse_method(s: &str) -> Result<Method, String> {
     match s {
         "pcisph" => Ok(Method::Pcisph),
+        "dfsph" => Ok(Method::Dfsph),
         "wcsph" => Ok(Method::Wcsph),
-        _ => Err(format!("unknown method '{s}' (pcisph|wcsph)")),
+        _ => Err(format!("unknown method '{s}' (pcisph|dfsph|wcsph)")),
     }
 }
 

@@ -1,8 +1,10 @@
-//! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice) and WCSPH (Becker &
-//! Teschner 2007, the baseline of the stability study), sharing the pressure force.
+//! Pressure solvers: PCISPH (Solenthaler & Pajarola 2009, the paper's choice), DFSPH (Bender &
+//! Koschier 2015, 2017) and WCSPH (Becker & Teschner 2007, the baseline of the stability study),
+//! sharing the pressure force.
 
 pub mod coupled_solids;
 pub mod deformable_coupling;
+pub mod dfsph;
 pub mod gradient_correction;
 pub mod pcisph;
 pub mod rigid_coupling;
@@ -18,6 +20,7 @@ use rayon::prelude::*;
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     Pcisph,
+    Dfsph,
     Wcsph,
 }
 
@@ -25,6 +28,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Pcisph => "pcisph",
+            Method::Dfsph => "dfsph",
             Method::Wcsph => "wcsph",
         }
     }

@@ -12,14 +12,17 @@ use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};
 use super::{pressure_accelerations, wall_pressure};
 use rayon::prelude::*;
 
-/// Convergence settings.
+/// Convergence settings of the iterative solvers (PCISPH, DFSPH).
 #[derive(Clone, Copy, Debug)]
-pub struct PcisphParams {
+pub struct SolveParams {
     /// Allowed mean compression, a fraction (0.001 = 0.1%).
     pub eta: Real,
+    /// DFSPH: allowed mean divergence error, as the density change it predicts over one step
+    /// relative to ρ0.
+    pub eta_divergence: Real,
     pub min_iterations: usize,
     pub max_iterations: usize,
-    /// Fraction of the last step's pressure to start from (0 = the published algorithm).
+    /// PCISPH: fraction of the last step's pressure to start from (0 = the published algorithm).
     pub warm_start: Real,
 }
 
@@ -42,7 +45,10 @@ pub struct Pcisph<const D: usize> {
 /// What one solve did.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SolveReport {
+    /// Density-solve iterations.
     pub iterations: usize,
+    /// DFSPH's divergence-solve iterations.
+    pub divergence_iterations: usize,
     /// Mean compression of the last prediction, a fraction.
     pub predicted_error: Real,
     pub hit_max_iterations: bool,
@@ -80,12 +86,13 @@ impl<const D: usize> Pcisph<D> {
         fluid: &mut Fluid<D>,
         p_wall: &mut [Real],
         dt: Real,
-        params: &PcisphParams,
+        params: &SolveParams,
         background_pressure: Real,
         walls_pred: &mut [Vect<D>],
         movable: &[Movable<D>],
         rigid: &[RigidMover<D>],
         shifts: &[Vect<D>],
+        uv: &[Vect<D>],
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
@@ -139,7 +146,10 @@ impl<const D: usize> Pcisph<D> {
                     .enumerate()
                     .with_min_len(1024)
                     .for_each(|(i, xp)| {
-                        let vp = v[i] + (a[i] + ap[i]) * dt;
+                        let mut vp = v[i] + (a[i] + ap[i]) * dt;
+                        if !uv.is_empty() {
+                            vp += uv[i];
+                        }
                         let mut y = x[i] + vp * dt;
                         if !shifts.is_empty() {
                             y += shifts[i];

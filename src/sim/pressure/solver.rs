@@ -8,11 +8,13 @@ use super::super::neighbourhood::Neighbourhood;
 use super::super::params::WorldParams;
 use super::super::{Real, Vect};
 use super::coupled_solids::CoupledSolids;
+use super::dfsph::Dfsph;
 use super::pcisph::{Pcisph, SolveReport};
 use super::{wcsph, Method};
 
 pub struct PressureSolver<const D: usize> {
     pcisph: Pcisph<D>,
+    dfsph: Dfsph<D>,
     /// Wall pressure of the current solve (kept apart from the walls so the solver can write it
     /// while reading them).
     wall_pressure: Vec<Real>,
@@ -22,13 +24,15 @@ impl<const D: usize> PressureSolver<D> {
     pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
         Self {
             pcisph: Pcisph::new(kernel, spacing),
+            dfsph: Dfsph::default(),
             wall_pressure: Vec::new(),
         }
     }
 
     /// The pressure of the step, its acceleration into `fluid.pressure_accel`, and the
     /// moving solids' predicted positions under it. `shifts`: the gradient correction's
-    /// relaxation (empty: none).
+    /// relaxation (empty: none). `uv`: the turbulence velocity the step moves the fluid with on
+    /// top of its own (empty: none), so that the solve corrects the compression it makes.
     pub fn solve(
         &mut self,
         nb: &Neighbourhood<D>,
@@ -37,6 +41,7 @@ impl<const D: usize> PressureSolver<D> {
         params: &WorldParams<D>,
         solids: &mut CoupledSolids<D>,
         shifts: &[Vect<D>],
+        uv: &[Vect<D>],
     ) -> SolveReport {
         self.wall_pressure.resize(nb.walls.len(), 0.0);
         match params.method {
@@ -45,12 +50,26 @@ impl<const D: usize> PressureSolver<D> {
                 fluid,
                 &mut self.wall_pressure,
                 dt,
-                &params.pcisph,
+                &params.solve,
                 params.background_pressure,
                 &mut solids.x_pred,
                 &solids.movable,
                 &solids.rigid,
                 shifts,
+                uv,
+            ),
+            Method::Dfsph => self.dfsph.solve(
+                nb,
+                fluid,
+                &mut self.wall_pressure,
+                dt,
+                &params.solve,
+                params.background_pressure,
+                &mut solids.x_pred,
+                &solids.movable,
+                &solids.rigid,
+                shifts,
+                uv,
             ),
             Method::Wcsph => {
                 wcsph::solve(
