@@ -14,7 +14,7 @@ fn assert_hydrostatic(case: &str) {
     assert_hydrostatic_with(case, RunOptions::default());
 }
 
-fn assert_hydrostatic_with(case: &str, opts: RunOptions) {
+pub fn assert_hydrostatic_with(case: &str, opts: RunOptions) {
     let out = run_case(case, opts, 2).unwrap();
     eprintln!("{case}: {out:?}");
     let eta = 0.001;

@@ -4,6 +4,7 @@
 
 mod bodies;
 mod cylinder;
+mod dfsph;
 mod docs;
 mod fluid_core;
 mod imports;
@@ -16,6 +17,7 @@ mod node_services;
 mod paper_scenes;
 mod render;
 mod robot;
+mod robot_scenes;
 mod ros_package;
 mod state_hashes;
 mod sweep;

@@ -11,6 +11,7 @@ pub mod drive;
 pub mod fluid;
 pub mod geometry;
 pub mod grid;
+pub mod initial_pressure;
 pub mod kernel;
 pub mod lattice;
 pub mod neighbourhood;

@@ -7,6 +7,7 @@ use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
 use super::fluid::Fluid;
 use super::grid::GridError;
+use super::initial_pressure;
 use super::kernel::CubicSpline;
 use super::pairs::Pairs;
 use super::params::WorldParams;
@@ -108,7 +109,14 @@ impl<const D: usize> World<D> {
         bodies.attach_dim(&mut walls, &domain);
         walls.compute_volumes(&kernel, &domain, params.rest_density, gamma);
         let pairs = Pairs::new(&domain, h, &walls.x)?;
-        let fluid = Fluid::new(inside, mass, params.rest_density);
+        let mut fluid = Fluid::new(inside, mass, params.rest_density);
+        fluid.pressure = initial_pressure::hydrostatic(
+            &fluid.x,
+            &params.gravity,
+            params.rest_density,
+            params.spacing,
+            params.background_pressure,
+        );
         let turbulence = params
             .turbulence
             .clone()

@@ -23,7 +23,8 @@ use super::super::fluid::Fluid;
 use super::super::neighbourhood::Neighbourhood;
 use super::super::{reduce, Real, Vect};
 use super::deformable_coupling::{move_with_pressure, Movable};
-use super::pcisph::{SolveParams, SolveReport};
+use super::super::kernel::CubicSpline;
+use super::pcisph::{lattice_grad_sq_sum, SolveParams, SolveReport};
 use super::pressure_accelerations;
 use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};
 use rayon::prelude::*;
@@ -34,6 +35,8 @@ pub struct Dfsph<const D: usize> {
     /// ρ0² / (|Σ_j m ∇W_ij + Σ_b Ψ_b ∇W_ib|² + Σ_j m² |∇W_ij|²): the pressure change per unit
     /// of predicted density change times Δt² (DFSPH's factor α_i, in pressure).
     stiffness: Vec<Real>,
+    /// Σ_{j≠i} |∇W_ij|² of a particle with a full lattice neighbourhood.
+    grad_sq_sum: Real,
     /// Each particle's predicted displacement over the step, m.
     displacement: Vec<Vect<D>>,
     /// The density change the displacements predict, kg/m^D.
@@ -52,16 +55,28 @@ pub struct Dfsph<const D: usize> {
     packed: Vec<[Real; 4]>,
     /// The last density solve hit the iteration limit: its pressure is no guess to start from.
     last_failed: bool,
-    /// A solve has run: there is a last pressure to start from.
-    started: bool,
+    /// The mean compression the last density solve predicted.
+    last_predicted: f64,
     /// Δt of the solve under way (the walls' displacement when only their velocity is known).
     last_dt: Real,
 }
 
-/// Full warm start of the density solve, half of the divergence solve's, as SPlisHSPlasH's
-/// DFSPH: the density pressure is mostly the hydrostatic column and barely changes from step to
-/// step; the divergence pressure answers the step's own flow.
+/// Fractions of the last step's pressures each solve starts from, and the density solve's
+/// Jacobi relaxation ω. Both solves only raise pressure (SPlisHSPlasH's clamp of the predicted
+/// density at ρ0): a two-sided update at ω = 1 diverged (`hydrostatic2d` tripped within 60
+/// steps), but pressure a solve overshoots then stays until the warm start lets it go, and the
+/// pressure field flickers from step to step. Measured in `hydrostatic2d` (η 0.1%), the depth
+/// bins' largest error over ρ0gH at two instants 0.2 s apart, and iterations a step:
+/// - warm 0.6, ω 1: 0.03–0.17, 11.4; warm 0.7–1.0, ω 1: 0.13–0.33 with the settled compression
+///   10–20% over η, 3–8 iterations;
+/// - warm 0.6, ω 0.7: 0.012–0.062, 17.4; warm 0.6, ω 0.5: 0.016–0.022, 24.4 (chosen: the
+///   tolerance of the hydrostatic test is 0.05, and the dam break needs 4.9 iterations a step
+///   against PCISPH's 11.3).
+///
+/// The divergence pressure answers the step's own flow: half, as SPlisHSPlasH's.
+const DENSITY_WARM_START: Real = 0.6;
 const DIVERGENCE_WARM_START: Real = 0.5;
+const RELAXATION: Real = 0.5;
 
 /// Particles with fewer neighbours than this (fluid and walls, self excluded) take no part in
 /// the divergence solve: at a free surface a particle's velocity divergence is no compression
@@ -75,6 +90,13 @@ fn divergence_min_neighbours(dim: usize) -> usize {
 }
 
 impl<const D: usize> Dfsph<D> {
+    pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
+        Self {
+            grad_sq_sum: lattice_grad_sq_sum(kernel, spacing),
+            ..Default::default()
+        }
+    }
+
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -101,6 +123,18 @@ impl<const D: usize> Dfsph<D> {
         self.divergence_wall_p.resize(nb.walls.len(), 0.0);
         fluid.divergence_pressure.resize(n, 0.0);
         self.update_stiffness(nb, &fluid.x, mass, rho0);
+        // How far the last prediction fell short of the density the step then reached: the
+        // velocity-based prediction is linear in the displacements, and the settled tank's
+        // particle noise makes the density it misses second-order and positive (measured in
+        // `hydrostatic2d`: predicted 0.000997, reached 0.00103). The density solve stops on
+        // its prediction plus this shortfall, so that the compression it reaches is within η.
+        let start_err = reduce::sum(&fluid.density, |_, &r| (r - rho0).max(0.0) as f64)
+            / (n.max(1) as f64 * rho0 as f64);
+        let shortfall = if self.last_predicted > 0.0 && !self.last_failed {
+            (start_err - self.last_predicted).clamp(0.0, 0.5 * params.eta as f64)
+        } else {
+            0.0
+        };
         let mut report = SolveReport::default();
 
         // Where the solids end the step without the pressure: the movers' bases, the rigid
@@ -113,8 +147,7 @@ impl<const D: usize> Dfsph<D> {
 
         // The density solve starts from its own part of the last step's pressure.
         let pb = background_pressure;
-        let warm = self.started && !self.last_failed;
-        self.started = true;
+        let warm = !self.last_failed;
         self.density_p.resize(n, pb);
         {
             let (p, pv, dp) = (
@@ -122,9 +155,13 @@ impl<const D: usize> Dfsph<D> {
                 &fluid.divergence_pressure,
                 &mut self.density_p,
             );
-            dp.par_iter_mut()
-                .enumerate()
-                .for_each(|(i, q)| *q = if warm { (p[i] - pv[i]).max(0.0) } else { pb });
+            dp.par_iter_mut().enumerate().for_each(|(i, q)| {
+                *q = if warm {
+                    pb + ((p[i] - pv[i]).max(0.0) - pb) * DENSITY_WARM_START
+                } else {
+                    pb
+                }
+            });
         }
 
         // The divergence solve: the velocities as they are (with u^v, which moves the
@@ -143,22 +180,21 @@ impl<const D: usize> Dfsph<D> {
             let err = reduce::sum(change, |i, &c| (rho[i] + c - rho0).max(0.0) as f64)
                 / (n.max(1) as f64 * rho0 as f64);
             report.predicted_error = err as Real;
-            let converged = err <= params.eta as f64;
+            let converged = err + shortfall <= params.eta as f64;
             if (converged && corrections >= params.min_iterations)
                 || corrections >= params.max_iterations
             {
                 report.hit_max_iterations = !converged || hit_v;
                 self.last_failed = !converged;
+                self.last_predicted = err;
                 break;
             }
-            let (k, inv_dt2) = (&self.stiffness, 1.0 / (dt * dt));
+            let (k, inv_dt2) = (&self.stiffness, RELAXATION / (dt * dt));
             self.density_p
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(1024)
-                .for_each(|(i, p)| {
-                    *p = (*p + k[i] * inv_dt2 * (rho[i] + change[i] - rho0)).max(0.0)
-                });
+                .for_each(|(i, p)| *p += k[i] * inv_dt2 * (rho[i] + change[i] - rho0).max(0.0));
             self.apply_density_pressure(nb, fluid, p_wall, consts, movable, rigid, walls_pred);
             corrections += 1;
         }
@@ -193,6 +229,7 @@ impl<const D: usize> Dfsph<D> {
     fn update_stiffness(&mut self, nb: &Neighbourhood<D>, x: &[Vect<D>], mass: Real, rho0: Real) {
         let walls = nb.walls;
         let rho02 = rho0 * rho0;
+        let full = mass * mass * self.grad_sq_sum;
         self.stiffness
             .par_iter_mut()
             .enumerate()
@@ -210,12 +247,11 @@ impl<const D: usize> Dfsph<D> {
                     let b = b as usize;
                     g += nb.domain.delta(xi, &walls.x[b]) * (f * walls.psi[b]);
                 }
-                let denom = g.norm_squared() + sq;
-                *k = if denom > Real::EPSILON * mass * mass {
-                    rho02 / denom
-                } else {
-                    0.0
-                };
+                // Never softer than a full neighbourhood's: a particle with few neighbours
+                // (spray, a corner) would otherwise answer a small compression with a pressure
+                // that throws its neighbours (measured: particles at 8 m/s by t = 2 s in the
+                // default scene, where PCISPH's one lattice δ keeps them at 1.7 m/s).
+                *k = rho02 / (g.norm_squared() + sq).max(full);
             });
     }
 
@@ -257,7 +293,7 @@ impl<const D: usize> Dfsph<D> {
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(1024)
-                .for_each(|(i, p)| *p = (*p + k[i] * inv_dt2 * c[i]).max(0.0));
+                .for_each(|(i, p)| *p += k[i] * inv_dt2 * c[i].max(0.0));
             self.apply_divergence_pressure(nb, fluid);
             corrections += 1;
         }

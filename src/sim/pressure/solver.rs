@@ -24,7 +24,7 @@ impl<const D: usize> PressureSolver<D> {
     pub fn new(kernel: &CubicSpline<D>, spacing: Real) -> Self {
         Self {
             pcisph: Pcisph::new(kernel, spacing),
-            dfsph: Dfsph::default(),
+            dfsph: Dfsph::new(kernel, spacing),
             wall_pressure: Vec::new(),
         }
     }
