@@ -2,6 +2,7 @@
 //! analytic references (their copies in the repository); tolerances come from the references, not
 //! from today's output. Run in release (`[profile.test] opt-level = 3`).
 
+mod any_spacing;
 mod bodies;
 mod cylinder;
 mod docs;

@@ -1,12 +1,13 @@
-//! Scene → World: derived quantities (h, WCSPH speed of sound, guard speed), the fluid lattice
-//! and the tank walls. The dimension is chosen here, once; everything below is generic over it.
+//! Scene → World: derived quantities (h, WCSPH speed of sound, guard speed), the fluid (placed
+//! and checked in placement.rs) and the tank walls. The dimension is chosen here, once; everything
+//! below is generic over it.
 
 use super::bodies::{build_bodies, clear_fluid, thin_film};
 use super::config::{Scene, SceneError};
+use super::placement::{block_lattices, check_start};
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
 use crate::sim::drive::{DampingZone, FlowDrive};
-use crate::sim::lattice;
 use crate::sim::params::WorldParams;
 use crate::sim::pressure::pcisph::SolveParams;
 use crate::sim::turbulence::TurbulenceParams;
@@ -61,25 +62,7 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
     }
     let domain = Domain::new(lo, hi, periodic);
 
-    let mut fluid: Vec<Vect<D>> = Vec::new();
-    for b in &scene.fluid_blocks {
-        let bl = vect::<D>(scene, &b.min);
-        let bh = vect::<D>(scene, &b.max);
-        let counts: [usize; D] =
-            std::array::from_fn(|k| ((bh[k] - bl[k]) / r0).round().max(1.0) as usize);
-        let total: usize = counts.iter().product();
-        if total > 50_000_000 {
-            return Err(err(
-                "fluid_blocks",
-                format!("{total} particles: too many for fluid.spacing {r0}"),
-            ));
-        }
-        for idx in lattice::indices([0; D], counts.map(|c| c as isize)) {
-            fluid.push(Vect::<D>::from_fn(|k, _| {
-                bl[k] + (idx[k] as Real + 0.5) * r0
-            }));
-        }
-    }
+    let lattices = block_lattices::<D>(scene, file, &domain)?;
 
     let g3: Vec<f64> = if scene.gravity.len() == 3 {
         scene.gravity.clone()
@@ -167,7 +150,17 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
             }),
     };
     let built = build_bodies::<D>(scene, file, &domain)?;
-    let removed = clear_fluid(&mut fluid, &built, r0 as f64);
+    // Block by block, so that the start check can name the block of each particle.
+    let mut fluid: Vec<Vect<D>> = Vec::new();
+    let mut block_ends = Vec::with_capacity(lattices.len());
+    let mut removed = 0;
+    for l in &lattices {
+        let mut x = l.positions(r0);
+        removed += clear_fluid(&mut x, &built, r0 as f64);
+        fluid.append(&mut x);
+        block_ends.push(fluid.len());
+    }
+    check_start(scene, file, &domain, &fluid, &block_ends, &built.bodies)?;
     let mut warnings = built.warnings;
     warnings.extend(
         built

@@ -5,6 +5,7 @@ pub mod bodies;
 pub mod build;
 pub mod config;
 pub mod embedded;
+pub mod placement;
 
 pub use bodies::planar;
 pub use build::{build, build_dim, build_dim as build_dim_pub, AnyWorld};
