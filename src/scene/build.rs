@@ -160,7 +160,15 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         fluid.append(&mut x);
         block_ends.push(fluid.len());
     }
-    check_start(scene, file, &domain, &fluid, &block_ends, &built.bodies)?;
+    check_start(
+        scene,
+        file,
+        &domain,
+        &lattices,
+        &fluid,
+        &block_ends,
+        &built.bodies,
+    )?;
     let mut warnings = built.warnings;
     warnings.extend(
         built

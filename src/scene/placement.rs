@@ -134,7 +134,7 @@ pub fn block_lattices<const D: usize>(
 }
 
 /// Why a start is unsafe: the fluid particle `i` and what it is too close to.
-enum Fault<const D: usize> {
+enum Fault {
     Face { i: usize, axis: usize, face: f64 },
     Pair { i: usize, j: usize, distance: f64 },
 }
@@ -161,12 +161,15 @@ impl Hasher for CellHasher {
 
 /// Rejects a start where a fluid particle (one the world keeps: inside the tank's faces) lies
 /// closer than r0/2 to a non-periodic tank face, to another fluid particle or to a body particle.
-/// `block_ends[b]` is the end of block `b`'s particles in `fluid`. A cell hash of size ≥ r0 makes
-/// it one pass over the particles.
+/// `lattices` are the blocks as placed and `block_ends[b]` the end of block `b`'s particles in
+/// `fluid` after clearing. Particles of one lattice are a spacing apart except across a periodic
+/// seam (checked from the lattice); the other pairs go through a cell hash of every particle but
+/// those of the largest block, which only the particles near that hash look into: one pass.
 pub fn check_start<const D: usize>(
     scene: &Scene,
     file: &str,
     domain: &Domain<D>,
+    lattices: &[BlockLattice<D>],
     fluid: &[Vect<D>],
     block_ends: &[usize],
     bodies: &Bodies,
@@ -182,6 +185,40 @@ pub fn check_start<const D: usize>(
         .map(|k| lo[k].abs().max(hi[k].abs()))
         .fold(0.0, f64::max);
     let limit = 0.5 * r0 - (TOL * r0 + 8.0 * f32::EPSILON as f64 * reach);
+    let err = |b: usize, message: String| SceneError {
+        file: file.to_string(),
+        field: format!("fluid_blocks[{b}]"),
+        message,
+    };
+
+    // A lattice longer than a periodic tank puts particles m spacings apart on top of each
+    // other across the seam, where m·r0 is within r0/2 of a multiple of the period.
+    for (b, l) in lattices.iter().enumerate() {
+        for k in (0..D).filter(|&k| domain.periodic[k]) {
+            let n = l.counts[k] as f64;
+            let mut q = 1.0;
+            while q * len[k] < n * r0 {
+                let m = (q * len[k] / r0).round();
+                if (1.0..n).contains(&m) && (m * r0 - q * len[k]).abs() < limit {
+                    return Err(err(
+                        b,
+                        format!(
+                            "{} overlaps itself across the periodic tank: along {} its {} \
+                             particles at fluid.spacing {spacing} m span {} m and the tank is {} \
+                             m long; make the block no longer than the tank along its periodic \
+                             axes",
+                            describe(scene, b),
+                            axis_name::<D>(k),
+                            l.counts[k],
+                            (n * r0 * 1e9).round() / 1e9,
+                            (len[k] * 1e9).round() / 1e9,
+                        ),
+                    ));
+                }
+                q += 1.0;
+            }
+        }
+    }
 
     let kept = |p: &Vect<D>| {
         (0..D).all(|k| domain.periodic[k] || (p[k] > domain.lo[k] && p[k] < domain.hi[k]))
@@ -196,15 +233,30 @@ pub fn check_start<const D: usize>(
             }
         })
     };
+    // Points: the fluid, then the bodies' particles; each tagged by its block or body.
     let n_fluid = fluid.len();
+    let n_blocks = block_ends.len();
     let mut x: Vec<[f64; D]> = fluid.par_iter().map(wrap).collect();
-    let mut body_ends = Vec::with_capacity(bodies.list.len());
-    for b in &bodies.list {
-        x.extend(b.particle_positions().iter().map(|p| wrap(&to_sim::<D>(p))));
-        body_ends.push(x.len());
+    let mut tag: Vec<u32> = Vec::with_capacity(n_fluid);
+    for (b, &end) in block_ends.iter().enumerate() {
+        tag.resize(end, b as u32);
+    }
+    for (b, body) in bodies.list.iter().enumerate() {
+        x.extend(
+            body.particle_positions()
+                .iter()
+                .map(|p| wrap(&to_sim::<D>(p))),
+        );
+        tag.resize(x.len(), (n_blocks + b) as u32);
     }
     let mut keep: Vec<bool> = fluid.par_iter().map(kept).collect();
     keep.resize(x.len(), true);
+    let largest = (0..n_blocks)
+        .max_by_key(|&b| block_ends[b] - if b == 0 { 0 } else { block_ends[b - 1] })
+        .unwrap_or(0) as u32;
+    let hashed: Vec<u32> = (0..x.len() as u32)
+        .filter(|&j| tag[j as usize] != largest && keep[j as usize])
+        .collect();
 
     // Cells at least r0 wide (a whole number of them across a periodic axis), so a pair closer
     // than r0/2 lies in neighbouring cells.
@@ -245,10 +297,9 @@ pub fn check_start<const D: usize>(
             acc | ((c as u64 & mask) << (bits * k as u32))
         })
     };
-    let mut order: Vec<(u64, u32)> = x
+    let mut order: Vec<(u64, u32)> = hashed
         .par_iter()
-        .enumerate()
-        .map(|(i, p)| (key(cell_of(p)), i as u32))
+        .map(|&j| (key(cell_of(&x[j as usize])), j))
         .collect();
     order.par_sort_unstable();
     let mut ranges: HashMap<u64, (u32, u32), BuildHasherDefault<CellHasher>> =
@@ -258,6 +309,18 @@ pub fn check_start<const D: usize>(
         ranges.insert(run[0].0, (start as u32, (start + run.len()) as u32));
         start += run.len();
     }
+    // The hashed points' box, on the axes with walls: particles outside it have no partner.
+    let mut bbox = [(f64::INFINITY, f64::NEG_INFINITY); D];
+    for &j in &hashed {
+        for (k, b) in bbox.iter_mut().enumerate() {
+            *b = (b.0.min(x[j as usize][k]), b.1.max(x[j as usize][k]));
+        }
+    }
+    let near_hashed = |p: &[f64; D]| {
+        !hashed.is_empty()
+            && (0..D)
+                .all(|k| domain.periodic[k] || (p[k] > bbox[k].0 - r0 && p[k] < bbox[k].1 + r0))
+    };
 
     let delta = |a: &[f64; D], b: &[f64; D]| -> f64 {
         (0..D)
@@ -283,9 +346,12 @@ pub fn check_start<const D: usize>(
         for k in (0..D).filter(|&k| !domain.periodic[k]) {
             for face in [lo[k], hi[k]] {
                 if (p[k] - face).abs() < limit {
-                    return Some(Fault::<D>::Face { i, axis: k, face });
+                    return Some(Fault::Face { i, axis: k, face });
                 }
             }
+        }
+        if !near_hashed(p) {
+            return None;
         }
         let c = cell_of(p);
         for off in lattice::indices([-1; D], [2; D]) {
@@ -295,8 +361,7 @@ pub fn check_start<const D: usize>(
             };
             for &(_, j) in &order[s as usize..e as usize] {
                 let j = j as usize;
-                // Fluid pairs once, from their lower index.
-                if j == i || (j < n_fluid && j < i) || !keep[j] {
+                if tag[j] == tag[i] {
                     continue;
                 }
                 let distance = delta(p, &x[j]);
@@ -311,67 +376,53 @@ pub fn check_start<const D: usize>(
         return Ok(());
     };
 
-    let block_of = |i: usize| block_ends.partition_point(|&e| e <= i);
     let at = |i: usize| {
         let c: Vec<String> = fluid[i].iter().map(|c| format!("{c:.5}")).collect();
         format!("({})", c.join(", "))
     };
     let (b, message) = match fault {
-        Fault::Face { i, axis, face } => (
-            block_of(i),
-            format!(
+        Fault::Face { i, axis, face } => {
+            let b = tag[i] as usize;
+            let message = format!(
                 "{}: a particle at {} starts {:.3e} m from the tank face {} = {face}, less than \
-                 half of fluid.spacing {spacing} m; keep the block's particles r0/2 from the tank's \
-                 faces or change fluid.spacing",
-                describe(scene, block_of(i)),
+                 half of fluid.spacing {spacing} m; keep the block's particles r0/2 from the \
+                 tank's faces or change fluid.spacing",
+                describe(scene, b),
                 at(i),
                 (x[i][axis] - face).abs(),
                 axis_name::<D>(axis),
-            ),
-        ),
+            );
+            (b, message)
+        }
         Fault::Pair { i, j, distance } if j < n_fluid => {
-            let (a, b) = (block_of(i), block_of(j));
-            let message = if a == b {
-                format!(
-                    "{} overlaps itself across the periodic tank: particles at {} and {} start \
-                     {distance:.3e} m apart, less than half of fluid.spacing {spacing} m; make the \
-                     block no longer than the tank along its periodic axes",
-                    describe(scene, a),
-                    at(i),
-                    at(j),
-                )
-            } else {
-                format!(
-                    "{} overlaps {}: a particle at {} starts {distance:.3e} m from one of \
-                     fluid_blocks[{a}] at {}, less than half of fluid.spacing {spacing} m; make the \
-                     blocks disjoint (each holds particles up to r0/2 inside its faces) or change \
-                     fluid.spacing",
-                    describe(scene, b),
-                    describe(scene, a),
-                    at(j),
-                    at(i),
-                )
-            };
+            // Name the later block, as overlapping the earlier one.
+            let (first, second) = if i < j { (i, j) } else { (j, i) };
+            let (a, b) = (tag[first] as usize, tag[second] as usize);
+            let message = format!(
+                "{} overlaps {}: a particle at {} starts {distance:.3e} m from one of \
+                 fluid_blocks[{a}] at {}, less than half of fluid.spacing {spacing} m; make the \
+                 blocks disjoint (each holds particles up to r0/2 inside its faces) or change \
+                 fluid.spacing",
+                describe(scene, b),
+                describe(scene, a),
+                at(second),
+                at(first),
+            );
             (b, message)
         }
         Fault::Pair { i, j, distance } => {
-            let body = &bodies.list[body_ends.partition_point(|&e| e <= j)];
-            (
-                block_of(i),
-                format!(
-                    "{}: a particle at {} starts {distance:.3e} m from a particle of body '{}', \
-                     less than half of fluid.spacing {spacing} m, after the fluid inside bodies was \
-                     removed; move the body or the block, or change fluid.spacing",
-                    describe(scene, block_of(i)),
-                    at(i),
-                    body.name,
-                ),
-            )
+            let b = tag[i] as usize;
+            let body = &bodies.list[tag[j] as usize - n_blocks];
+            let message = format!(
+                "{}: a particle at {} starts {distance:.3e} m from a particle of body '{}', less \
+                 than half of fluid.spacing {spacing} m, after the fluid inside bodies was \
+                 removed; move the body or the block, or change fluid.spacing",
+                describe(scene, b),
+                at(i),
+                body.name,
+            );
+            (b, message)
         }
     };
-    Err(SceneError {
-        file: file.to_string(),
-        field: format!("fluid_blocks[{b}]"),
-        message,
-    })
+    Err(err(b, message))
 }
