@@ -15,8 +15,10 @@ fluid:
   rest_density: 1000
   viscosity: 0.01
   xsph: 0.02
+# DFSPH, not the paper's PCISPH: with it this scene runs 60 s without a guard trip, where PCISPH
+# trips at t = 35.5 s, at about as many iterations a step (docs/method.md).
 solver:
-  method: pcisph
+  method: dfsph
   eta: 0.002
   min_iterations: 2
   warm_start: 0.5

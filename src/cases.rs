@@ -103,6 +103,12 @@ pub const CASES: &[Case] = &[
         measure: Measure::Body,
     },
     Case {
+        name: "arm3d",
+        description: "the default scene's two-link paddle arm, blade included, in a 3D tank 1.0 x 0.4 x 0.6 m with 0.3 m of water, r0 = 0.015 m, ~36k fluid particles, turbulence on, 1 s; the robot case",
+        scene: include_str!("../config/arm3d.yaml"),
+        measure: Measure::Body,
+    },
+    Case {
         name: "dolphin3d",
         description: "paper Fig. 7: a 1.2 m dolphin-like body (urdf/dolphin.urdf) swims at 1 m/s across a pool, tail joint ±0.3 rad at 2 Hz, r0 = 0.02 m, ~100k fluid + 3k solid particles, 1.2 s; turbulence and dissipation on (--dissipation off for the comparison)",
         scene: include_str!("../config/dolphin3d.yaml"),

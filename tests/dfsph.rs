@@ -35,7 +35,11 @@ fn dfsph_dam_break_2d_surge_front_within_ten_percent() {
         field(&out, "density_error_avg") <= 0.001,
         "mean compression within η"
     );
-    assert_eq!(field(&out, "max_iteration_steps"), 0.0, "every solve converged");
+    assert_eq!(
+        field(&out, "max_iteration_steps"),
+        0.0,
+        "every solve converged"
+    );
     assert!(
         out.contains_key("divergence_iterations"),
         "dfsph reports its divergence iterations"

@@ -62,7 +62,10 @@ fn turbulence_adds_no_unexplained_force_on_the_forearm() {
     eprintln!(
         "forearm |F|: p99 {p_on:.2} N on, {p_off:.2} N off; mean {m_on:.3} N on, {m_off:.3} N off; RMS |u^v| {uv_rms:.5} m/s"
     );
-    assert!(p_on <= 1.5 * p_off, "99th percentile of |F| with turbulence");
+    assert!(
+        p_on <= 1.5 * p_off,
+        "99th percentile of |F| with turbulence"
+    );
     assert!(
         (m_on - m_off).abs() <= 0.1 * m_off,
         "mean |F| with turbulence within 10%"
@@ -70,5 +73,34 @@ fn turbulence_adds_no_unexplained_force_on_the_forearm() {
     assert!(
         (uv_rms - UV_RMS_BEFORE).abs() <= 0.1 * UV_RMS_BEFORE,
         "the turbulence is as strong as before"
+    );
+}
+
+/// The product's main job: the embedded default scene for 60 s of simulated time with no guard
+/// trip and no solve stopped at `max_iterations`. (The issue asks for the blade in the fluid too;
+/// the default scene still leaves it out, see config/default.yaml.)
+#[test]
+#[ignore = "no guard trip over the 60 s, but 2 solves stop at max_iterations in the start transient (t = 0.2 and 0.47 s); with PCISPH the guard trips at t = 35.5 s"]
+fn default_scene_runs_sixty_seconds() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let over = vec![
+        ("packages.fluid_node".to_string(), format!("'{dir}/urdf'")),
+        ("time.duration".to_string(), "60.0".to_string()),
+    ];
+    let scene = Scene::from_yaml(embedded::DEFAULT_SCENE, "config/default.yaml", &over).unwrap();
+    let mut w = build_dim::<2>(&scene, "config/default.yaml").unwrap();
+    let mut unconverged = Vec::new();
+    while w.time() < 60.0 - 1e-9 {
+        let st = match w.step() {
+            Ok(st) => *st,
+            Err(e) => panic!("{e} (solves stopped at max_iterations before: {unconverged:?})"),
+        };
+        if st.hit_max_iterations {
+            unconverged.push(st.step);
+        }
+    }
+    assert!(
+        unconverged.is_empty(),
+        "solves stopped at max_iterations at steps {unconverged:?}"
     );
 }

@@ -20,10 +20,10 @@
 //!   one whose prediction was measured.
 
 use super::super::fluid::Fluid;
+use super::super::kernel::CubicSpline;
 use super::super::neighbourhood::Neighbourhood;
 use super::super::{reduce, Real, Vect};
 use super::deformable_coupling::{move_with_pressure, Movable};
-use super::super::kernel::CubicSpline;
 use super::pcisph::{lattice_grad_sq_sum, SolveParams, SolveReport};
 use super::pressure_accelerations;
 use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};

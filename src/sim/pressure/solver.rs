@@ -33,6 +33,7 @@ impl<const D: usize> PressureSolver<D> {
     /// moving solids' predicted positions under it. `shifts`: the gradient correction's
     /// relaxation (empty: none). `uv`: the turbulence velocity the step moves the fluid with on
     /// top of its own (empty: none), so that the solve corrects the compression it makes.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         nb: &Neighbourhood<D>,
