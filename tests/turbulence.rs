@@ -644,8 +644,8 @@ turbulence: {production: false, diffusion: false, dissipation: false, vp_thresho
 ";
 
 /// The particles move with U + u^v, and u^v is not accumulated into U: around one vortex
-/// particle in still water, the first step displaces the neighbours by u^v·Δt while U stays at
-/// rest (no force acts on a uniform lattice).
+/// particle in still water, the step after u^v appears displaces the neighbours by (U + u^v)·Δt
+/// while U stays far below u^v.
 #[test]
 fn fluctuating_velocity_moves_particles_but_is_not_added_to_u() {
     let mut any = world_from("still_box", STILL_BOX, &[]);
@@ -662,21 +662,20 @@ fn fluctuating_velocity_moves_particles_but_is_not_added_to_u() {
         .unwrap();
     let id = w.fluid.id[k];
     w.turbulence_mut().unwrap().set_vorticity(k, &[100.0]);
-    let before: Vec<(u32, fluid_node::sim::Vect<2>)> = w
-        .fluid
-        .id
-        .iter()
-        .copied()
-        .zip(w.fluid.x.iter().copied())
+    // The first step computes u^v from ω; the second moves the fluid with it (a step moves with
+    // the u^v of the state it starts from, the one its pressure solve predicted with).
+    w.step().unwrap();
+    let t = w.turbulence().unwrap();
+    let before: Vec<(u32, fluid_node::sim::Vect<2>, fluid_node::sim::Vect<2>)> = (0..w.fluid.len())
+        .map(|i| (w.fluid.id[i], w.fluid.x[i], t.fluctuating_velocity(i)))
         .collect();
     let dt = w.next_dt();
     w.step().unwrap();
-    let t = w.turbulence().unwrap();
     let (mut moved, mut worst, mut umax, mut uvmax) = (0, 0.0f32, 0.0f32, 0.0f32);
     for i in 0..w.fluid.len() {
-        let x0 = before.iter().find(|b| b.0 == w.fluid.id[i]).unwrap().1;
+        let b = before.iter().find(|b| b.0 == w.fluid.id[i]).unwrap();
+        let (x0, uv) = (b.1, b.2);
         let dx = w.domain.delta(&w.fluid.x[i], &x0);
-        let uv = t.fluctuating_velocity(i);
         if uv.norm() > 0.0 {
             moved += 1;
         }
@@ -687,16 +686,15 @@ fn fluctuating_velocity_moves_particles_but_is_not_added_to_u() {
     eprintln!("{moved} particles with u^v, max |u^v| = {uvmax:e} m/s, max |U| = {umax:e} m/s, worst displacement error {worst:e} m");
     assert!(moved >= 8 && uvmax > 0.0);
     assert!(worst <= 1e-6 * uvmax * dt + 1e-7, "x moved by (U + u^v)Δt");
+    // U is not U + u^v: were u^v added into it, |U| would reach |u^v|. It is not zero either:
+    // the pressure solve answers the compression u^v Δt makes (measured: max |U| = 0.12 max |u^v|).
     assert!(
-        umax <= 1e-3 * uvmax,
-        "U stays at rest: u^v is not added into it"
+        umax <= 0.25 * uvmax,
+        "U stays well below u^v: u^v is not added into it"
     );
     // The vortex particle itself induces nothing on itself (r_ii = 0).
-    let kk = w.fluid.id.iter().position(|&j| j == id).unwrap();
-    assert_eq!(
-        t.fluctuating_velocity(kk),
-        fluid_node::sim::Vect::<2>::zeros()
-    );
+    let own = before.iter().find(|b| b.0 == id).unwrap().2;
+    assert_eq!(own, fluid_node::sim::Vect::<2>::zeros());
 }
 
 /// In a periodic stream a particle that crosses the seam has its ω, lifetime and kind reset;
