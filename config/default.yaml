@@ -5,10 +5,8 @@
 # stays where it is while no pose arrives) and the joints through /joint_states (the scripted
 # motion below while none arrive).
 #
-# The end blade (urdf/meshes/paddle_blade.stl) is left out of the fluid here: its y = 0 cross-section
-# is a strip 0.01 m thick, thinner than the spacing, so it gets a single layer of particles, and a
-# single-layer body moving through the water trips the guard within a few steps at this spacing
-# (measured). The arm links, 0.03 m thick, are the paddle.
+# The end blade (urdf/meshes/paddle_blade.stl) is thinner than the spacing: its y = 0 cross-section
+# is a strip 0.01 m thick, sampled as a single layer at about r0/2 (docs/method.md, "Thin bodies").
 dim: 2
 fluid:
   spacing: 0.008
@@ -40,7 +38,6 @@ bodies:
     urdf: package://fluid_node/two_link_arm.urdf
     pose: {xyz: [0.5, 0, 0.36]}
     kind: kinematic
-    links: {blade: {fluid: false}}
     # shoulder = 2.1708 + 0.6 sin(πt − π/2): starts hanging down (π/2) at rest, so the water
     # is not struck impulsively at t = 0.
     joints: {shoulder: 2.1708, elbow: -0.5}

@@ -226,14 +226,6 @@ pub fn run(
 }
 
 /// Half extents (y, z) of the first body's geometric outline in its frame.
-fn plate_half<const D: usize>(w: &World<D>) -> (f64, f64) {
-    let Some(b) = w.bodies.list.first() else {
-        return (0.0, 0.0);
-    };
-    let (lo, hi) = b.aabb;
-    (lo.y.abs().min(hi.y.abs()), lo.z.abs().min(hi.z.abs()))
-}
-
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -268,11 +260,11 @@ fn run_world<const D: usize>(
     let mut forces = hydrostatic::ForceAverager::default();
     let mut max_iteration_hits = 0u64;
     let mut buoyancy = BuoyancyAverager::default();
-    let mut leak = LeakTracker::new(plate_half(w).0, plate_half(w).1);
+    let mut leak = w.bodies.list.first().map(LeakTracker::new);
     let mut history = cylinder::ForceHistory::default();
     let start = w.bodies.list.first().map(|b| (b.com_world(), w.time()));
-    if case.measure == Measure::Leak {
-        leak.update(w, 0);
+    if let (Measure::Leak, Some(l)) = (case.measure, &mut leak) {
+        l.update(w, 0);
     }
     while !done(w) {
         let t0 = Instant::now();
@@ -307,7 +299,7 @@ fn run_world<const D: usize>(
                 let c = w.bodies.list[0].com_world();
                 buoyancy.add(w, 0, &c)
             }
-            Measure::Leak => leak.update(w, 0),
+            Measure::Leak => leak.iter_mut().for_each(|l| l.update(w, 0)),
             Measure::Cylinder => {
                 if let Some(b) = w.bodies.list.first() {
                     history.t.push(w.time());
@@ -407,7 +399,10 @@ fn run_world<const D: usize>(
             out.insert("buoyancy_expected_n".into(), json!(r.expected));
         }
         Measure::Leak => {
-            out.insert("leaked_particles".into(), json!(leak.leaks));
+            out.insert(
+                "leaked_particles".into(),
+                json!(leak.as_ref().map_or(0, |l| l.leaks)),
+            );
         }
         Measure::Wake => {
             let c = w.bodies.list[0].pose.translation.vector;

@@ -479,16 +479,16 @@ bodies:
     assert!(amp(&late) < amp(&early), "heave amplitude not decreasing");
 }
 
-/// Δt ≤ 0.5 ms at CFL 0.1: the water squeezed out from under the landing box runs at 5 m/s
-/// along the floor through a gap of one or two particles, and at CFL 0.2 (0.4) the guard trips
-/// at t = 0.54 s (0.55 s) as the box lands; at Δt ≤ 1 ms the sloshing after the landing throws
-/// a particle out of the tank's corner at t = 1.04 s.
-#[test]
-fn dense_box_sinks_and_rests_on_the_floor() {
+/// A 2500 kg/m³ box released in a 2D tank sinks, lands and rests on the floor at the default
+/// CFL 0.4, with every pressure method but WCSPH: no guard trip, no particle through the floor,
+/// and at rest (speed below 5 mm/s for the last 0.2 s, bottom within r0 of the floor). The water
+/// squeezed out from under it runs along the floor through a gap of one or two particles; the
+/// fluid is kept out of the box's geometry (`body_collision`).
+fn dense_box_lands(method: &str) {
     let yaml = "dim: 2
 fluid: {spacing: 0.005, viscosity: 0.01}
 solver: {eta: 0.001}
-time: {dt: 0.0005, cfl: 0.1, duration: 2.0}
+time: {dt: 0.0005, cfl: 0.4, duration: 2.0}
 tank: {min: [0, 0], max: [0.3, 0.3]}
 fluid_blocks: [{min: [0, 0], max: [0.3, 0.22]}]
 settle: {time: 0.3, damping: 5.0}
@@ -500,15 +500,16 @@ bodies:
     density: 2500
     release_time: 0.3
 ";
-    let mut w = world_from("sinking_box", yaml, &[]);
+    let mut w = world_from("sinking_box", yaml, &[set("solver.method", method)]);
     let AnyWorld::D2(w) = &mut w else {
         unreachable!()
     };
     let r0 = w.params.spacing as f64;
-    let mut lowest = f64::INFINITY;
+    let (mut lowest, mut last_moving) = (f64::INFINITY, 0.0);
     pool(2).install(|| {
         while w.time() < 2.0 {
-            w.step().unwrap();
+            w.step()
+                .unwrap_or_else(|e| panic!("{method}: guard tripped: {e}"));
             let b = &w.bodies.list[0];
             let z = b
                 .particle_positions()
@@ -516,28 +517,40 @@ bodies:
                 .map(|p| p.z)
                 .fold(f64::INFINITY, f64::min);
             lowest = lowest.min(z);
+            if b.velocity.norm() >= 0.005 {
+                last_moving = w.time();
+            }
         }
     });
     let b = &w.bodies.list[0];
     let bottom = b.com_world().z - 0.05;
     eprintln!(
-        "sinking box: bottom {bottom:.5} m, lowest particle {lowest:.5} m, speed {:.4} m/s",
+        "sinking box, {method}: bottom {bottom:.5} m, lowest particle {lowest:.5} m, speed {:.4} m/s, last above 5 mm/s at t = {last_moving:.3} s",
         b.velocity.norm()
     );
     // The outermost layer is r0/2 inside the surface: a particle below 0 is through the floor.
     assert!(
         lowest > 0.0,
-        "body particle at z = {lowest} passed the floor"
+        "{method}: body particle at z = {lowest} passed the floor"
     );
     assert!(
-        bottom.abs() < 0.5 * r0,
-        "box bottom at {bottom} m, not on the floor"
+        bottom.abs() < r0,
+        "{method}: box bottom at {bottom} m, not on the floor"
     );
     assert!(
-        b.velocity.norm() < 0.01,
-        "box still moving at {:?}",
-        b.velocity
+        w.time() - last_moving >= 0.2,
+        "{method}: box moved at 5 mm/s or more at t = {last_moving} s"
     );
+}
+
+#[test]
+fn dense_box_sinks_and_rests_on_the_floor_pcisph() {
+    dense_box_lands("pcisph");
+}
+
+#[test]
+fn dense_box_sinks_and_rests_on_the_floor_dfsph() {
+    dense_box_lands("dfsph");
 }
 
 #[test]

@@ -77,10 +77,10 @@ fn turbulence_adds_no_unexplained_force_on_the_forearm() {
 }
 
 /// The product's main job: the embedded default scene for 60 s of simulated time with no guard
-/// trip and no solve stopped at `max_iterations`. (The issue asks for the blade in the fluid too;
-/// the default scene still leaves it out, see config/default.yaml.)
+/// trip and no solve stopped at `max_iterations`, the blade in the water. It runs as its own step
+/// of `.ci/run` (`--ignored`): a minute or more of wall time.
 #[test]
-#[ignore = "no guard trip over the 60 s, but 2 solves stop at max_iterations in the start transient (t = 0.2 and 0.47 s); with PCISPH the guard trips at t = 35.5 s"]
+#[ignore = "the 60 s main job: its own .ci/run step"]
 fn default_scene_runs_sixty_seconds() {
     let dir = env!("CARGO_MANIFEST_DIR");
     let over = vec![

@@ -22,5 +22,6 @@ mod robot_scenes;
 mod ros_package;
 mod state_hashes;
 mod sweep;
+mod thin_bodies;
 mod turbulence;
 mod util;

@@ -62,21 +62,28 @@ pub fn body_size(b: &Body) -> f64 {
     (hi - lo).max()
 }
 
-/// Counts fluid particles that change side of a plate's mid-plane inside its outline.
+/// Counts fluid particles whose path over a step, taken in a plate's frame (so that the plate's
+/// own motion counts), crosses its mid-plane inside its outline. The plate is the body's bounding
+/// box in its link frame: the mid-plane is normal to its thinnest axis through its centre.
 pub struct LeakTracker {
-    /// Which side of the plate each particle (by id) was on, while inside the outline.
-    side: Vec<i8>,
-    /// Half extents of the outline in the plate frame's y and z, m.
-    half: [f64; 2],
+    /// Each particle's (by id) position in the plate frame at the last update, while near it.
+    last: Vec<Option<Vector3<f64>>>,
+    /// Centre of the outline, link frame; the plate's normal axis; half extents of the outline.
+    centre: Vector3<f64>,
+    normal: usize,
+    half: Vector3<f64>,
     pub leaks: usize,
 }
 
 impl LeakTracker {
-    /// A plate whose normal is its link x axis, with outline half extents (y, z) in its frame.
-    pub fn new(half_y: f64, half_z: f64) -> Self {
+    pub fn new(plate: &Body) -> Self {
+        let (lo, hi) = plate.aabb;
+        let size = hi - lo;
         Self {
-            side: Vec::new(),
-            half: [half_y, half_z],
+            last: Vec::new(),
+            centre: (lo + hi) * 0.5,
+            normal: size.imin(),
+            half: size * 0.5,
             leaks: 0,
         }
     }
@@ -96,9 +103,12 @@ impl LeakTracker {
             .map(|&i| i as usize + 1)
             .max()
             .unwrap_or(0);
-        if self.side.len() < n {
-            self.side.resize(n, 0);
+        if self.last.len() < n {
+            self.last.resize(n, None);
         }
+        let k = self.normal;
+        // In-plane axes of the outline (in 2D only the one in the x–z plane).
+        let axes: Vec<usize> = (0..3).filter(|&a| a != k && (D == 3 || a != 1)).collect();
         for (x, &id) in w.fluid.x.iter().zip(&w.fluid.id) {
             let mut p = from_sim::<D>(x);
             // Nearest periodic image to the plate along x.
@@ -106,22 +116,22 @@ impl LeakTracker {
             if period_x.is_finite() {
                 p.x -= period_x * (dx / period_x).round();
             }
-            let l = inv * nalgebra::Point3::from(p);
-            let inside = if D == 2 {
-                l.z.abs() < self.half[1]
-            } else {
-                l.y.abs() < self.half[0] && l.z.abs() < self.half[1]
-            };
-            let s = &mut self.side[id as usize];
-            if !inside || l.x.abs() > 0.25 * period_x.min(1.0) {
-                *s = 0;
+            let l = (inv * nalgebra::Point3::from(p)).coords - self.centre;
+            let slot = &mut self.last[id as usize];
+            if l[k].abs() > 0.25 * period_x.min(1.0) {
+                *slot = None;
                 continue;
             }
-            let now = if l.x > 0.0 { 1 } else { -1 };
-            if *s != 0 && *s != now {
-                self.leaks += 1;
+            if let Some(l0) = *slot {
+                if l0[k] * l[k] < 0.0 {
+                    let t = l0[k] / (l0[k] - l[k]);
+                    let q = l0 + (l - l0) * t;
+                    if axes.iter().all(|&a| q[a].abs() < self.half[a]) {
+                        self.leaks += 1;
+                    }
+                }
             }
-            *s = now;
+            *slot = Some(l);
         }
     }
 }

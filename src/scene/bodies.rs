@@ -249,6 +249,9 @@ pub fn build_bodies<const D: usize>(
             body.hold_until = b.release_time;
             body.volume = sampling::volume(&link.parts, dim) * depth;
             body.aabb = aabb(&link.parts);
+            if kind != LinkKind::Deformable {
+                body.shape = Some(Arc::new(sampling::LinkSdf::new(&link.parts, dim)));
+            }
             body.applied_force = vec3(&b.applied_force);
             body.applied_torque = vec3(&b.applied_torque);
             // The drive: kinematic links follow joints and the root's twist; a deformable

@@ -2,6 +2,7 @@
 //! properties, contact settings and the fluid's wrench on it. [`super::bodies::Bodies`] holds
 //! them all and steps them.
 
+use super::sampling::LinkSdf;
 use super::shape_matching::{MsmParams, ShapeMatching};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::ops::Range;
@@ -113,6 +114,9 @@ pub struct Body {
     pub contact: ContactParams,
     pub wrench: Wrench,
     pub deformable: Option<Deformable>,
+    /// The link's geometry (signed distance in the link frame) for a rigid link: the fluid is
+    /// kept out of it (`body_collision`).
+    pub shape: Option<Arc<LinkSdf>>,
     /// The pose the drive gives at the end of the current step (kinematic bodies).
     pub(super) next_pose: Isometry3<f64>,
     /// Deformable bodies: the drive's own frame, which holds the pinned particles. Kept apart
@@ -150,6 +154,7 @@ impl Body {
             contact: ContactParams::default(),
             wrench: Wrench::default(),
             deformable: None,
+            shape: None,
             next_pose: pose,
             drive_pose: pose,
         }

@@ -4,6 +4,7 @@
 pub mod axes;
 pub mod bodies;
 pub mod body;
+pub mod body_collision;
 pub mod boundary;
 pub mod density;
 pub mod domain;

@@ -21,6 +21,8 @@ pub struct StepStats {
     /// Worst particle's (ρ − ρ0)/ρ0 at the start of the step.
     pub density_error_max: Real,
     pub max_speed: Real,
+    /// Fluid particles the backstop moved out of rigid links at the end of the step.
+    pub kept_out: usize,
     /// Wall time of the stages, ms.
     pub neighbours_ms: f64,
     pub forces_ms: f64,

@@ -3,6 +3,7 @@
 //! file named for it. Stages a scene does not use cost nothing.
 
 use super::bodies::Bodies;
+use super::body_collision;
 use super::boundary::{band_weight, reaction_forces, Boundary};
 use super::domain::Domain;
 use super::fluid::Fluid;
@@ -21,6 +22,7 @@ use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence};
 use super::viscosity::{coupling_terms, NonPressureForces};
 use super::{reduce, Real, Vect};
+use nalgebra::Isometry3;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -71,6 +73,10 @@ pub struct World<const D: usize> {
     /// The turbulence velocity u^v this step moves the fluid with: the pressure solve predicts
     /// with it and the update applies it (empty without turbulence).
     uv_step: Vec<Vect<D>>,
+    /// The fluid's positions and the bodies' poses at the start of the step, for keeping the
+    /// fluid out of rigid links (empty without them).
+    x_start: Vec<Vect<D>>,
+    poses_start: Vec<Isometry3<f64>>,
 }
 
 /// Steps between Morton reorderings of the fluid arrays.
@@ -144,6 +150,8 @@ impl<const D: usize> World<D> {
             forces: NonPressureForces::default(),
             solids: CoupledSolids::default(),
             uv_step: Vec::new(),
+            x_start: Vec::new(),
+            poses_start: Vec::new(),
         })
     }
 
@@ -257,6 +265,7 @@ impl<const D: usize> World<D> {
         self.turbulence_stages(dt, &mut st);
         let finite = self.integrate(dt, &mut st);
         self.advance_bodies(dt, &mut st);
+        self.keep_fluid_out_of_links(dt, &mut st);
         self.finish_step(dt, st, finite)
     }
 
@@ -462,6 +471,9 @@ impl<const D: usize> World<D> {
     /// whether every position and velocity is finite.
     fn integrate(&mut self, dt: Real, st: &mut StepStats) -> bool {
         let t0 = Instant::now();
+        if self.bodies.list.iter().any(|b| b.shape.is_some()) {
+            self.x_start.clone_from(&self.fluid.x);
+        }
         let damp = if self.time < self.params.settle_time {
             (-self.params.settle_damping * dt).exp()
         } else {
@@ -535,6 +547,9 @@ impl<const D: usize> World<D> {
             return;
         }
         let t0 = Instant::now();
+        self.poses_start.clear();
+        self.poses_start
+            .extend(self.bodies.list.iter().map(|b| b.pose));
         let depth = self.depth_scale();
         self.bodies.advance(
             &self.walls,
@@ -545,6 +560,28 @@ impl<const D: usize> World<D> {
             dt as f64,
             depth,
         );
+        st.coupling_ms += ms(t0);
+    }
+
+    /// No fluid particle ends the step inside a rigid link, or having passed through one: the
+    /// backstop behind the pressure solve (`body_collision`). Timed as coupling.
+    fn keep_fluid_out_of_links(&mut self, dt: Real, st: &mut StepStats) {
+        if self.x_start.len() != self.fluid.len() {
+            return;
+        }
+        let t0 = Instant::now();
+        let f = &mut self.fluid;
+        st.kept_out = body_collision::keep_fluid_out(
+            &self.bodies.list,
+            &self.poses_start,
+            &self.domain,
+            &self.x_start,
+            &mut f.x,
+            &mut f.v,
+            dt as f64,
+            self.params.spacing as f64,
+        );
+        self.x_start.clear();
         st.coupling_ms += ms(t0);
     }
 
@@ -564,9 +601,16 @@ impl<const D: usize> World<D> {
             return Err(self.guard("non-finite position or velocity".into()));
         }
         if st.max_speed > self.params.max_speed {
+            // Where it blew up tells a user which body or wall to look at.
+            let fastest = (0..self.fluid.len())
+                .max_by(|&a, &b| self.fluid.v[a].norm().total_cmp(&self.fluid.v[b].norm()))
+                .map(|i| self.fluid.x[i])
+                .unwrap_or_else(Vect::zeros);
             return Err(self.guard(format!(
-                "speed {:.3} m/s exceeds the limit {:.3} m/s",
-                st.max_speed, self.params.max_speed
+                "speed {:.3} m/s exceeds the limit {:.3} m/s (fastest fluid particle at {:.3?} m)",
+                st.max_speed,
+                self.params.max_speed,
+                fastest.as_slice()
             )));
         }
         Ok(&self.last)

@@ -2,9 +2,11 @@
 //! cross-sections in 2D): a lattice of spacing ≈ r0 fitted to the solid's bounding box (so a
 //! box-shaped mesh is sampled like the box primitive), keeping the points whose depth lies in
 //! (0, cutoff). Then a thinness check: the surface is sampled at spacing ≈ r0, and where the
-//! solid is locally thinner than 1.5 lattice spacings (a ray cast inward) a surface sample must
-//! have a particle within 3/4 of a spacing; where one has none (a thin region the lattice missed) a
-//! particle is added half the local thickness (at most r0/2) below it.
+//! solid is locally thinner than 1.5 lattice spacings (a ray cast inward) particles are added half
+//! the local thickness (at most r0/2) below the surface, from surface samples at r0/4, wherever no
+//! particle lies within [`THIN_SPACING`]: a thin region is a single layer (or two) sampled at about
+//! r0/2, as a one-cell box primitive is, because at r0 a fluid particle pushed against it squeezes
+//! through its holes.
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
@@ -15,6 +17,10 @@ use super::checks::is_closed;
 use super::dedup_grid::DedupGrid;
 use super::layers_primitive::{cells, thin};
 use super::notes::PartNotes;
+
+/// Least distance, in r0, between the particles added in thin regions: the greedy pass over surface
+/// samples at r0/4 leaves every point of the mid-surface within this of a particle.
+const THIN_SPACING: f64 = 0.45;
 
 /// What the lattice sampler needs to know about a solid. Points are 3D; a 2D solid ignores y
 /// and answers with y = 0.
@@ -70,17 +76,22 @@ fn lattice(
     (pts, smax)
 }
 
-/// Surface samples at spacing ≈ r0: lattice points within a slab of thickness r0 around the
-/// surface, projected onto it. A slab of thickness r0 holds on average one lattice point per
-/// r0² of surface, whatever the surface's orientation. The slab is shifted by 0.1 r0 so that a
-/// face lying exactly between two lattice planes gets one sheet of samples, not zero or two.
-fn surface_samples<S: Solid>(s: &S, r0: f64, dim: usize) -> Vec<(Point3<f64>, Vector3<f64>, bool)> {
-    let (lo, hi) = s.bounds();
-    let (grid, _) = lattice(&lo, &hi, r0, dim, false);
+/// Surface samples at spacing ≈ `r`, over the box [lo, hi]: lattice points within a slab of
+/// thickness r around the surface, projected onto it. A slab of thickness r holds on average one
+/// lattice point per r² of surface, whatever the surface's orientation. The slab is shifted by
+/// 0.1 r so that a face lying exactly between two lattice planes gets one sheet of samples, not
+/// zero or two.
+fn surface_samples<S: Solid>(
+    s: &S,
+    r: f64,
+    (lo, hi): (Point3<f64>, Point3<f64>),
+    dim: usize,
+) -> Vec<(Point3<f64>, Vector3<f64>, bool)> {
+    let (grid, _) = lattice(&lo, &hi, r, dim, false);
     grid.par_iter()
         .filter_map(|p| {
             let d = s.oriented_distance(p);
-            (d > -0.4 * r0 && d <= 0.6 * r0).then(|| s.closest(p))
+            (d > -0.4 * r && d <= 0.6 * r).then(|| s.closest(p))
         })
         .collect()
 }
@@ -92,7 +103,7 @@ pub(super) fn sample_solid<S: Solid>(
     cutoff: f64,
     dim: usize,
 ) -> (Vec<Point3<f64>>, PartNotes) {
-    let surface = surface_samples(s, r0, dim);
+    let surface = surface_samples(s, r0, s.bounds(), dim);
     if !s.closed() {
         let pts = surface.iter().map(|(p, _, _)| *p).collect();
         let notes = PartNotes {
@@ -115,29 +126,44 @@ pub(super) fn sample_solid<S: Solid>(
     for p in &pts {
         near.insert(p);
     }
-    let mut added = 0;
     let mut thinnest = f64::INFINITY;
+    let mut thin_lo = Point3::from(Vector3::repeat(f64::INFINITY));
+    let mut thin_hi = Point3::from(Vector3::repeat(f64::NEG_INFINITY));
     for (p, n, on_face) in &surface {
         // Only where the solid is locally thin: thick regions are closed by the lattice, and
         // the gap test alone would flag a lattice that merely sits askew to a face.
-        let inward = -n;
-        let Some(t) = s.thickness(p, &inward) else {
+        let Some(t) = s.thickness(p, &-n) else {
             continue;
         };
         if *on_face {
             thinnest = thinnest.min(t);
         }
-        if t >= 1.5 * smax || near.near(p, 0.75 * smax) {
-            continue;
+        if t < 1.5 * smax {
+            thin_lo = thin_lo.inf(p);
+            thin_hi = thin_hi.sup(p);
         }
-        let mut q = p + inward * (0.5 * t).min(0.5 * r0);
-        if dim == 2 {
-            q.y = 0.0;
-        }
-        if !near.near(&q, 0.5 * r0) {
-            near.insert(&q);
-            pts.push(q);
-            added += 1;
+    }
+    let mut added = 0;
+    if thin_lo.x <= thin_hi.x {
+        let margin = Vector3::repeat(r0);
+        let fine = surface_samples(s, 0.25 * r0, (thin_lo - margin, thin_hi + margin), dim);
+        for (p, n, _) in &fine {
+            let inward = -n;
+            let Some(t) = s.thickness(p, &inward) else {
+                continue;
+            };
+            if t >= 1.5 * smax {
+                continue;
+            }
+            let mut q = p + inward * (0.5 * t).min(0.5 * r0);
+            if dim == 2 {
+                q.y = 0.0;
+            }
+            if !near.near(&q, THIN_SPACING * r0) {
+                near.insert(&q);
+                pts.push(q);
+                added += 1;
+            }
         }
     }
     let notes = PartNotes {

@@ -174,8 +174,14 @@ fn capsule(radius: f64, length: f64, r0: f64, n_layers: usize, out: &mut Vec<Poi
 
 /// Points of a rectangle a × b (full edges, centred on 0) in its own (u, v) axes.
 pub(super) fn rectangle(a: f64, b: f64, r0: f64, n_layers: usize) -> Vec<[f64; 2]> {
-    let (na, sa) = cells(a, r0);
-    let (nb, sb) = cells(b, r0);
+    let (mut na, mut sa) = cells(a, r0);
+    let (mut nb, mut sb) = cells(b, r0);
+    // A strip one cell thick is a single layer, sampled at r0/2 along it as the 3D plate is.
+    if nb == 1 && na > 1 {
+        (na, sa) = cells(a, 0.5 * r0);
+    } else if na == 1 && nb > 1 {
+        (nb, sb) = cells(b, 0.5 * r0);
+    }
     let mut out = Vec::new();
     for i in 0..na {
         for j in 0..nb {
