@@ -99,8 +99,22 @@ fn run() -> anyhow::Result<()> {
     } else {
         None
     };
+    // Bound before the node joins the DDS graph, like the bag: a taken port fails fast.
+    let foxglove = if args.foxglove.enabled {
+        let (address, port) = (&args.foxglove.address, args.foxglove.port);
+        let f = fluid_node::ros::foxglove::Foxglove::start(address, port)
+            .context("foxglove.address and foxglove.port")?;
+        eprintln!(
+            "fluid_node: Foxglove: open ws://{address}:{} in the Foxglove app",
+            f.port()
+        );
+        Some(f)
+    } else {
+        None
+    };
     let io = RunIo {
         recorder,
+        foxglove,
         replay: args
             .replay
             .bag
@@ -142,6 +156,25 @@ fn run() -> anyhow::Result<()> {
         1e3 * summary.wall_time / n,
         1e3 * summary.publish_time / n
     );
+    if let Some(fox) = &summary.foxglove {
+        if let (Some((step, work)), cloud) = (fox.medians(|_| true), fox.medians(|c| c)) {
+            let mut line = format!(
+                "foxglove: median {:.3} ms of Foxglove work per step, {:.2}% of the median step ({:.2} ms)",
+                1e3 * work,
+                100.0 * work / step.max(1e-12),
+                1e3 * step
+            );
+            if let Some((cstep, cwork)) = cloud {
+                line.push_str(&format!(
+                    "; on steps with clouds, median {:.3} ms ({:.2}% of their median step, {:.2} ms)",
+                    1e3 * cwork,
+                    100.0 * cwork / cstep.max(1e-12),
+                    1e3 * cstep
+                ));
+            }
+            println!("{line}");
+        }
+    }
     for (link, f, t) in &summary.peak_wrench {
         println!("peak wrench on {link}: |F| {f:.3} N, |τ| {t:.4} N·m");
     }

@@ -12,15 +12,18 @@ use std::process::Command;
 
 const IN_NETNS: &str = "FLUID_NODE_TEST_IN_NETNS";
 
-/// The peers' packages, pinned: Cyclone DDS for Python (the node's DDS interop test), and the bag
-/// readers mcap + mcap-ros2-support and rosbags (the recorder's tests).
+/// The peers' packages, pinned: Cyclone DDS for Python (the node's DDS interop test), the bag
+/// readers mcap + mcap-ros2-support and rosbags (the recorder's tests), and websockets (the
+/// Foxglove client).
 pub const PEER_PACKAGES: &[&str] = &[
     "cyclonedds==11.0.1",
     "mcap==1.6.0",
     "mcap-ros2-support==0.6.0",
     "rosbags==0.11.9",
+    "websockets==17.4",
 ];
-const PEER_MODULES: &str = "cyclonedds.domain, mcap, mcap_ros2.decoder, rosbags.highlevel";
+const PEER_MODULES: &str =
+    "cyclonedds.domain, mcap, mcap_ros2.decoder, rosbags.highlevel, websockets.sync.client";
 
 fn imports(python: &Path) -> bool {
     Command::new(python)

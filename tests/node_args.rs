@@ -269,6 +269,9 @@ fn node_args_defaults_follow_the_issues() {
     assert_eq!(c.record.max_bytes, 0);
     assert_eq!(c.replay.bag, None);
     assert_eq!(c.replay.offset, 0.0);
+    assert!(!c.foxglove.enabled);
+    assert_eq!(c.foxglove.port, 8765);
+    assert_eq!(c.foxglove.address, "127.0.0.1");
     assert_eq!(c.points_qos.reliability, Reliability::BestEffort);
     assert_eq!(c.points_qos.depth, 5);
     assert!(!c.use_sim_time);
@@ -315,6 +318,12 @@ fn node_args_every_node_parameter_sets_its_field() {
         "-p",
         "replay.offset:=-1.5",
         "-p",
+        "foxglove.enabled:=true",
+        "-p",
+        "foxglove.port:=9000",
+        "-p",
+        "foxglove.address:=0.0.0.0",
+        "-p",
         "qos_overrides./fluid_node/points.publisher.reliability:=reliable",
         "-p",
         "qos_overrides./fluid_node/points.publisher.depth:=10",
@@ -341,6 +350,9 @@ fn node_args_every_node_parameter_sets_its_field() {
     assert_eq!(c.record.max_bytes, 1_000_000);
     assert_eq!(c.replay.bag.as_deref(), Some("bags/run0"));
     assert_eq!(c.replay.offset, -1.5);
+    assert!(c.foxglove.enabled);
+    assert_eq!(c.foxglove.port, 9000);
+    assert_eq!(c.foxglove.address, "0.0.0.0");
     assert_eq!(c.points_qos.reliability, Reliability::Reliable);
     assert_eq!(c.points_qos.depth, 10);
     assert!(c.scene_overrides.is_empty());
@@ -732,6 +744,22 @@ fn node_args_malformed_inputs_name_the_culprit() {
             &["pose_speed_limit", "> 0"],
         ),
         (&["--ros-args", "-p", "duration:=-1"], &["duration", "≥ 0"]),
+        (
+            &["--ros-args", "-p", "foxglove.port:=65536"],
+            &["foxglove.port", "from 0 to 65535"],
+        ),
+        (
+            &["--ros-args", "-p", "foxglove.port:=-1"],
+            &["foxglove.port", "from 0 to 65535"],
+        ),
+        (
+            &["--ros-args", "-p", "foxglove.enabled:=1"],
+            &["foxglove.enabled", "a bool"],
+        ),
+        (
+            &["--ros-args", "-p", "foxglove.prot:=9000"],
+            &["foxglove.prot", "foxglove.port"],
+        ),
         (
             &["--ros-args", "-p", "record.topics:=/tf"],
             &["record.topics", "string array"],

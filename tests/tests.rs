@@ -13,6 +13,7 @@ mod netns;
 mod node_args;
 mod node_bag;
 mod node_dds;
+mod node_foxglove;
 mod node_inputs;
 mod node_services;
 mod paper_scenes;

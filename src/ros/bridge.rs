@@ -244,13 +244,14 @@ impl Bridge {
                 .map_err(|e| anyhow!("subscription {topic}: {e:?}"))
         }
         let mut topics: Vec<RecTopic> = Vec::new();
-        let mut reg = |topic: &str, pkg: &str, ty: &str, reliable: bool, latched: bool, depth| {
+        let mut reg = |topic: &str, pkg: &str, ty: &str, reliable, latched, depth, output| {
             topics.push(RecTopic {
                 name: topic.to_string(),
                 type_name: format!("{pkg}/msg/{ty}"),
                 reliable,
                 transient_local: latched,
                 depth,
+                output,
             });
         };
         let names = TopicNames {
@@ -261,7 +262,15 @@ impl Bridge {
             tf_static: resolve("/tf_static"),
             robot_description: resolve("/robot_description"),
         };
-        reg(&names.clock, "rosgraph_msgs", "Clock", true, false, 10);
+        reg(
+            &names.clock,
+            "rosgraph_msgs",
+            "Clock",
+            true,
+            false,
+            10,
+            true,
+        );
         for t in [&names.points, &names.solid_points] {
             reg(
                 t,
@@ -270,10 +279,19 @@ impl Bridge {
                 o.points_reliable,
                 false,
                 o.points_depth,
+                true,
             );
         }
-        reg(&names.tf, "tf2_msgs", "TFMessage", true, false, 100);
-        reg(&names.tf_static, "tf2_msgs", "TFMessage", true, true, 1);
+        reg(&names.tf, "tf2_msgs", "TFMessage", true, false, 100, true);
+        reg(
+            &names.tf_static,
+            "tf2_msgs",
+            "TFMessage",
+            true,
+            true,
+            1,
+            true,
+        );
         reg(
             &names.robot_description,
             "std_msgs",
@@ -281,6 +299,7 @@ impl Bridge {
             true,
             true,
             1,
+            true,
         );
         let points_qos = if o.points_reliable {
             reliable(o.points_depth)
@@ -326,7 +345,15 @@ impl Bridge {
         let mut wrenches = Vec::new();
         for l in &o.wrench_links {
             let topic = resolve(&format!("~/{l}/wrench"));
-            reg(&topic, "geometry_msgs", "WrenchStamped", true, false, 10);
+            reg(
+                &topic,
+                "geometry_msgs",
+                "WrenchStamped",
+                true,
+                false,
+                10,
+                true,
+            );
             let p = publisher(
                 &mut node,
                 &topic,
@@ -339,7 +366,15 @@ impl Bridge {
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
         // Inputs are recorded as received; a bag replays them reliably.
-        reg(&js_topic, "sensor_msgs", "JointState", true, false, 50);
+        reg(
+            &js_topic,
+            "sensor_msgs",
+            "JointState",
+            true,
+            false,
+            50,
+            false,
+        );
         let joint_states = (
             js_topic.clone(),
             subscription(
@@ -353,7 +388,15 @@ impl Bridge {
         let mut poses = Vec::new();
         for l in &o.pose_links {
             let topic = resolve(&format!("~/{l}/pose"));
-            reg(&topic, "geometry_msgs", "PoseStamped", true, false, 50);
+            reg(
+                &topic,
+                "geometry_msgs",
+                "PoseStamped",
+                true,
+                false,
+                50,
+                false,
+            );
             let s = subscription(
                 &mut node,
                 &topic,
@@ -366,7 +409,15 @@ impl Bridge {
         let mut wrench_cmds = Vec::new();
         for l in &o.wrench_cmd_links {
             let topic = resolve(&format!("~/{l}/wrench_cmd"));
-            reg(&topic, "geometry_msgs", "WrenchStamped", true, false, 50);
+            reg(
+                &topic,
+                "geometry_msgs",
+                "WrenchStamped",
+                true,
+                false,
+                50,
+                false,
+            );
             let s = subscription(
                 &mut node,
                 &topic,

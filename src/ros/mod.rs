@@ -9,6 +9,7 @@
 pub mod args;
 pub mod bridge;
 pub mod cloud;
+pub mod foxglove;
 pub mod inputs;
 pub mod msgs;
 pub mod names;

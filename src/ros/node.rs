@@ -3,6 +3,7 @@
 
 use super::bridge::{from_ros, Bridge, BridgeOptions};
 use super::cloud::{self, CloudPoint, KIND_FLUID, KIND_SOLID};
+use super::foxglove::Foxglove;
 use super::inputs::{
     check_frame, finite_vector, pose_to_isometry, RateLimitedLog, Reject, StampOrder,
 };
@@ -69,6 +70,34 @@ pub struct Summary {
     /// The recorded bag: its directory, messages per topic as written, and whether it finished
     /// cleanly (else the error).
     pub bag: Option<BagReport>,
+    /// With `foxglove.enabled`: the time of each step and of its Foxglove work.
+    pub foxglove: Option<FoxgloveTiming>,
+}
+
+/// Per step, the node's own timers: the wall time of the step with its outputs (pacing sleep
+/// excluded) and the part of it spent on Foxglove (serializing and queueing), in s, and whether
+/// the clouds went out in it.
+#[derive(Clone, Debug, Default)]
+pub struct FoxgloveTiming {
+    pub steps: Vec<(f32, f32, bool)>,
+}
+
+impl FoxgloveTiming {
+    /// (median step, median Foxglove work) in s over the steps `which` selects.
+    pub fn medians(&self, which: impl Fn(bool) -> bool) -> Option<(f64, f64)> {
+        let sel: Vec<&(f32, f32, bool)> = self.steps.iter().filter(|s| which(s.2)).collect();
+        if sel.is_empty() {
+            return None;
+        }
+        let median = |mut v: Vec<f32>| {
+            v.sort_by(f32::total_cmp);
+            v[v.len() / 2] as f64
+        };
+        Some((
+            median(sel.iter().map(|s| s.0).collect()),
+            median(sel.iter().map(|s| s.1).collect()),
+        ))
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -78,10 +107,12 @@ pub struct BagReport {
     pub finished: Result<u64, String>,
 }
 
-/// Recording and replay for a run.
+/// Recording, replay and Foxglove for a run.
 #[derive(Default)]
 pub struct RunIo {
     pub recorder: Option<Recorder>,
+    /// The Foxglove server, started (`foxglove.enabled`); its channels are made here.
+    pub foxglove: Option<Foxglove>,
     /// `replay.bag` and `replay.offset`.
     pub replay: Option<(PathBuf, f64)>,
 }
@@ -141,11 +172,15 @@ pub fn run<const D: usize>(
     let mut bridge = Bridge::new(options)?;
     let RunIo {
         mut recorder,
+        mut foxglove,
         replay,
     } = io;
     let setup = (|| {
         if let Some(r) = recorder.as_mut() {
             r.register(&bridge.topics)?;
+        }
+        if let Some(f) = foxglove.as_mut() {
+            f.register(&bridge.topics)?;
         }
         replay
             .map(|(path, offset)| {
@@ -186,12 +221,18 @@ pub fn run<const D: usize>(
             file,
             settings,
             &mut bridge,
-            &mut recorder,
+            &mut Sinks {
+                rec: &mut recorder,
+                fox: &mut foxglove,
+            },
             replay.as_mut(),
             &stop,
         )
     });
     bridge.shutdown();
+    if let Some(f) = foxglove {
+        f.shutdown();
+    }
     // The bag is finished whatever ended the run: the end of duration, a signal or an error.
     let report = recorder.map(|r| BagReport {
         dir: r.dir().to_path_buf(),
@@ -222,16 +263,25 @@ fn link_of(topic: &str) -> &str {
     parts.next().unwrap_or("")
 }
 
-/// Publishes `m` and records the same message.
+/// Where outputs go besides DDS.
+struct Sinks<'a> {
+    rec: &'a mut Option<Recorder>,
+    fox: &'a mut Option<Foxglove>,
+}
+
+/// Publishes `m`, records the same message and sends it to Foxglove.
 fn emit<M: ros2_client::Message + Serialize>(
     p: &Publisher<M>,
     topic: &str,
-    rec: &mut Option<Recorder>,
+    out: &mut Sinks,
     t: f64,
     m: M,
 ) {
-    if let Some(r) = rec.as_mut() {
+    if let Some(r) = out.rec.as_mut() {
         r.record(topic, t, &m);
+    }
+    if let Some(f) = out.fox.as_mut() {
+        f.publish(topic, t, &m);
     }
     let _ = p.publish(m);
 }
@@ -255,7 +305,7 @@ fn run_loop<const D: usize>(
     file: &str,
     s: &mut RunSettings,
     bridge: &mut Bridge,
-    rec: &mut Option<Recorder>,
+    out: &mut Sinks,
     mut replay: Option<&mut Replay>,
     stop: &AtomicBool,
 ) -> anyhow::Result<Summary> {
@@ -267,9 +317,10 @@ fn run_loop<const D: usize>(
             .iter()
             .map(|b| (b.name.clone(), 0.0, 0.0))
             .collect(),
+        foxglove: out.fox.as_ref().map(|_| FoxgloveTiming::default()),
         ..Default::default()
     };
-    publish_latched(w, s, bridge, rec);
+    publish_latched(w, s, bridge, out);
     let (mut cloud_tick, mut tf_tick, mut wrench_tick) = (
         Ticker { next: 0.0 },
         Ticker { next: 0.0 },
@@ -290,14 +341,17 @@ fn run_loop<const D: usize>(
         w,
         s,
         bridge,
-        rec,
+        out,
         &mut fluid_cloud,
         &mut solid_cloud,
         [true; 3],
     );
+    if let Some(f) = out.fox.as_mut() {
+        f.take_busy();
+    }
     let mut ignored_live = false;
     loop {
-        if let Some(r) = rec.as_mut() {
+        if let Some(r) = out.rec.as_mut() {
             r.tick();
         }
         if stop.load(Ordering::Relaxed) {
@@ -309,7 +363,7 @@ fn run_loop<const D: usize>(
         }
         // Services and runtime parameters.
         while let Ok(Some((id, _))) = bridge.reset.receive_request() {
-            if let Some(r) = rec.as_mut() {
+            if let Some(r) = out.rec.as_mut() {
                 r.restarted(w.time());
             }
             *w = build_dim::<D>(scene, file).map_err(|e| anyhow!("~/reset: {e}"))?;
@@ -363,6 +417,7 @@ fn run_loop<const D: usize>(
             std::thread::sleep(Duration::from_millis(10));
             continue;
         }
+        let step_start = Instant::now();
         let t = w.time();
         let live = live_inputs(bridge);
         let received = match replay.as_deref_mut() {
@@ -379,7 +434,7 @@ fn run_loop<const D: usize>(
             None => live,
         };
         for (topic, input) in received {
-            if let Some(r) = rec.as_mut() {
+            if let Some(r) = out.rec.as_mut() {
                 match &input {
                     Input::Joint(m) => r.record(&topic, t, m),
                     Input::Pose(_, m) if topic != bridge.names.tf => r.record(&topic, t, m),
@@ -431,12 +486,18 @@ fn run_loop<const D: usize>(
             w,
             s,
             bridge,
-            rec,
+            out,
             &mut fluid_cloud,
             &mut solid_cloud,
             [cloud, tf, wrench],
         );
         summary.publish_time += p0.elapsed().as_secs_f64();
+        if let (Some(f), Some(timing)) = (out.fox.as_mut(), summary.foxglove.as_mut()) {
+            let busy = f.take_busy().as_secs_f32();
+            timing
+                .steps
+                .push((step_start.elapsed().as_secs_f32(), busy, cloud));
+        }
         if st.hit_max_iterations {
             unconverged += 1;
             last_unconverged_error = st.predicted_error;
@@ -661,7 +722,7 @@ fn publish_latched<const D: usize>(
     w: &World<D>,
     s: &RunSettings,
     bridge: &Bridge,
-    rec: &mut Option<Recorder>,
+    out: &mut Sinks,
 ) {
     let t = w.time();
     let header = Header {
@@ -698,7 +759,7 @@ fn publish_latched<const D: usize>(
     emit(
         &bridge.tf_static,
         &n.tf_static,
-        rec,
+        out,
         t,
         TfMessage { transforms },
     );
@@ -706,7 +767,7 @@ fn publish_latched<const D: usize>(
         let m = StringMsg {
             data: rig.urdf.clone(),
         };
-        emit(&bridge.robot_description, &n.robot_description, rec, t, m);
+        emit(&bridge.robot_description, &n.robot_description, out, t, m);
     }
 }
 
@@ -715,7 +776,7 @@ fn publish_step<const D: usize>(
     w: &World<D>,
     s: &RunSettings,
     bridge: &Bridge,
-    rec: &mut Option<Recorder>,
+    out: &mut Sinks,
     fluid_cloud: &mut PointCloud2,
     solid_cloud: &mut PointCloud2,
     [cloud, tf, wrench]: [bool; 3],
@@ -727,7 +788,7 @@ fn publish_step<const D: usize>(
         stamp,
         frame_id: s.params.world_frame.clone(),
     };
-    emit(&bridge.clock, &n.clock, rec, t, Clock { clock: stamp });
+    emit(&bridge.clock, &n.clock, out, t, Clock { clock: stamp });
     if wrench {
         let by_name: BTreeMap<&str, &crate::sim::bodies::Body> =
             w.bodies.list.iter().map(|b| (b.name.as_str(), b)).collect();
@@ -744,7 +805,7 @@ fn publish_step<const D: usize>(
                         torque: vec3(&b.wrench.torque_link),
                     },
                 };
-                emit(p, topic, rec, t, m);
+                emit(p, topic, out, t, m);
             }
         }
     }
@@ -775,7 +836,7 @@ fn publish_step<const D: usize>(
             }
         }
         if !transforms.is_empty() {
-            emit(&bridge.tf, &n.tf, rec, t, TfMessage { transforms });
+            emit(&bridge.tf, &n.tf, out, t, TfMessage { transforms });
         }
     }
     if cloud {
@@ -808,7 +869,7 @@ fn publish_step<const D: usize>(
         emit(
             &bridge.points,
             &bridge.names.points,
-            rec,
+            out,
             t,
             fluid_cloud.clone(),
         );
@@ -830,7 +891,7 @@ fn publish_step<const D: usize>(
         emit(
             &bridge.solid_points,
             &bridge.names.solid_points,
-            rec,
+            out,
             t,
             solid_cloud.clone(),
         );

@@ -37,6 +37,8 @@ pub enum Range {
     AtLeast(f64),
     /// > the bound (and finite).
     Above(f64),
+    /// From the first bound to the second, both included.
+    Between(f64, f64),
     /// Finite.
     Finite,
     /// One of these strings.
@@ -53,6 +55,7 @@ impl fmt::Display for Range {
             Range::Any => Ok(()),
             Range::AtLeast(x) => write!(f, "≥ {x}"),
             Range::Above(x) => write!(f, "> {x}"),
+            Range::Between(lo, hi) => write!(f, "{lo} to {hi}"),
             Range::Finite => f.write_str("finite"),
             Range::OneOf(v) => f.write_str(&v.join(" | ")),
             Range::FrameId => f.write_str("frame id, no leading '/'"),
@@ -135,6 +138,10 @@ impl<C> ParamSpec<C> {
             Range::Above(lo) => match num {
                 Some(x) if x.is_finite() && x > lo => Ok(()),
                 _ => Err(format!("must be > {lo}{unit}, got {v}")),
+            },
+            Range::Between(lo, hi) => match num {
+                Some(x) if x.is_finite() && (lo..=hi).contains(&x) => Ok(()),
+                _ => Err(format!("must be from {lo} to {hi}{unit}, got {v}")),
             },
             Range::Finite => match num {
                 Some(x) if x.is_finite() => Ok(()),

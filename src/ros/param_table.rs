@@ -20,7 +20,7 @@ pub const POINTS_DEPTH: &str = "qos_overrides./fluid_node/points.publisher.depth
 
 /// Name prefixes owned by the node: a name under them that is not in [`PARAMS`] is an error, never
 /// a scene field, and no scene key may start with them.
-pub const NODE_PREFIXES: &[&str] = &["record.", "replay.", "qos_overrides."];
+pub const NODE_PREFIXES: &[&str] = &["record.", "replay.", "foxglove.", "qos_overrides."];
 
 /// Every node parameter. Names, types and defaults are contracts: launch files, params files and
 /// recorded bags name them.
@@ -240,6 +240,44 @@ pub const PARAMS: &[ParamSpec<NodeConfig>] = &[
         set: |c, v| c.replay.offset = float(&v),
     },
     ParamSpec {
+        name: "foxglove.enabled",
+        ty: ParamType::Bool,
+        default: Some("false"),
+        default_note: "",
+        unit: "",
+        range: Range::Any,
+        description: "also serve every output topic over the Foxglove WebSocket protocol (ros2msg \
+                      schemas, the DDS CDR bytes), for the Foxglove app",
+        runtime: false,
+        get: |c| V::Bool(c.foxglove.enabled),
+        set: |c, v| c.foxglove.enabled = boolean(&v),
+    },
+    ParamSpec {
+        name: "foxglove.port",
+        ty: ParamType::Integer,
+        default: Some("8765"),
+        default_note: "Foxglove's default",
+        unit: "",
+        range: Range::Between(0.0, 65535.0),
+        description: "TCP port of the Foxglove WebSocket server, 0 = any free port (the node \
+                      prints it)",
+        runtime: false,
+        get: |c| V::Integer(c.foxglove.port as i64),
+        set: |c, v| c.foxglove.port = int(&v) as u16,
+    },
+    ParamSpec {
+        name: "foxglove.address",
+        ty: ParamType::String,
+        default: Some("127.0.0.1"),
+        default_note: "this machine only",
+        unit: "",
+        range: Range::Any,
+        description: "address the Foxglove server binds; 0.0.0.0 serves every interface",
+        runtime: false,
+        get: |c| V::String(c.foxglove.address.clone()),
+        set: |c, v| c.foxglove.address = text(v),
+    },
+    ParamSpec {
         name: POINTS_RELIABILITY,
         ty: ParamType::String,
         default: Some("best_effort"),
@@ -331,6 +369,14 @@ pub struct ReplayConfig {
     pub offset: f64,
 }
 
+/// `foxglove.*`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FoxgloveConfig {
+    pub enabled: bool,
+    pub port: u16,
+    pub address: String,
+}
+
 /// `qos_overrides./fluid_node/points.publisher.*`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointsQos {
@@ -368,6 +414,7 @@ pub struct NodeConfig {
     pub publish_tf: bool,
     pub record: RecordConfig,
     pub replay: ReplayConfig,
+    pub foxglove: FoxgloveConfig,
     pub points_qos: PointsQos,
     /// Always false (the node owns `/clock`).
     pub use_sim_time: bool,
@@ -484,6 +531,11 @@ impl NodeConfig {
             replay: ReplayConfig {
                 bag: None,
                 offset: 0.0,
+            },
+            foxglove: FoxgloveConfig {
+                enabled: false,
+                port: 0,
+                address: String::new(),
             },
             points_qos: PointsQos {
                 reliability: Reliability::BestEffort,

@@ -27,6 +27,8 @@ pub struct RecTopic {
     pub reliable: bool,
     pub transient_local: bool,
     pub depth: usize,
+    /// Published by the node (else read by it).
+    pub output: bool,
 }
 
 pub struct Recorder {
