@@ -172,6 +172,7 @@ fn run() -> anyhow::Result<()> {
                     1e3 * cstep
                 ));
             }
+            line.push_str(&format!("; {:.2}% of all step time", 100.0 * fox.share()));
             println!("{line}");
         }
     }

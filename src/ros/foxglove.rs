@@ -204,13 +204,19 @@ impl Foxglove {
     }
 }
 
-/// The SDK reports through `tracing`: its warnings and errors become the node's stderr lines, and
-/// its note that a client's queue was full becomes the one slow-client warning.
+/// The SDK reports through `tracing`: its warnings and errors become the node's stderr lines, at
+/// most one a second (a vanished client makes one per message sent to it until the SDK notices),
+/// and its note that a client's queue was full becomes the one slow-client warning.
 fn forward_sdk_log() {
-    let _ = tracing::subscriber::set_global_default(SdkLog);
+    let _ = tracing::subscriber::set_global_default(SdkLog {
+        last: Mutex::new((None, 0)),
+    });
 }
 
-struct SdkLog;
+struct SdkLog {
+    /// When the last line was forwarded, and how many were held back since.
+    last: Mutex<(Option<Instant>, u64)>,
+}
 
 /// A `tracing` event's message text.
 struct Message(String);
@@ -255,8 +261,18 @@ impl tracing::Subscriber for SdkLog {
                 );
             }
         } else if level <= tracing::Level::WARN {
+            let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+            if last.0.is_some_and(|t| t.elapsed() < Duration::from_secs(1)) {
+                last.1 += 1;
+                return;
+            }
+            let held = match std::mem::take(&mut last.1) {
+                0 => String::new(),
+                n => format!(" ({n} more held back before this one)"),
+            };
+            *last = (Some(Instant::now()), 0);
             eprintln!(
-                "fluid_node: foxglove: {}: {}",
+                "fluid_node: foxglove: {}: {}{held}",
                 level.as_str().to_lowercase(),
                 m.0
             );

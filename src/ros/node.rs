@@ -98,6 +98,15 @@ impl FoxgloveTiming {
             median(sel.iter().map(|s| s.1).collect()),
         ))
     }
+
+    /// Total Foxglove work over total step time: its share of the run.
+    pub fn share(&self) -> f64 {
+        let (step, work) = self
+            .steps
+            .iter()
+            .fold((0.0, 0.0), |(a, b), s| (a + s.0 as f64, b + s.1 as f64));
+        work / step.max(1e-12)
+    }
 }
 
 #[derive(Clone, Debug)]
