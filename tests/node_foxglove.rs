@@ -196,6 +196,10 @@ fn foxglove_client_decodes_the_cloud_and_a_wrench() {
             "/fluid_node/forearm/wrench",
             "geometry_msgs/msg/WrenchStamped",
         ),
+        (
+            "/fluid_node/blade/wrench",
+            "geometry_msgs/msg/WrenchStamped",
+        ),
     ]
     .iter()
     .map(|(a, b)| (a.to_string(), b.to_string()))

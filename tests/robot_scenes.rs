@@ -8,11 +8,17 @@ use fluid_node::sim::world::World;
 /// before the pressure solve saw u^v (u^v then moved particles after the solve).
 const UV_RMS_BEFORE: f64 = 0.01186;
 
+/// The default scene as it was when `UV_RMS_BEFORE` was recorded: the blade out of the water
+/// (a blade in the water sheds more vorticity: RMS |u^v| 0.0158 m/s).
 fn default_world(turbulence: bool) -> World<2> {
     let dir = env!("CARGO_MANIFEST_DIR");
     let over = vec![
         ("packages.fluid_node".to_string(), format!("'{dir}/urdf'")),
         ("turbulence.enabled".to_string(), turbulence.to_string()),
+        (
+            "bodies.0.links".to_string(),
+            "{blade: {fluid: false}}".to_string(),
+        ),
     ];
     let scene = Scene::from_yaml(embedded::DEFAULT_SCENE, "config/default.yaml", &over).unwrap();
     build_dim::<2>(&scene, "config/default.yaml").unwrap()

@@ -27,6 +27,8 @@ const MAX_MARCH: usize = 64;
 
 /// A rigid link as the backstop sees it over one step.
 struct Link<'a> {
+    /// Index of the body in the world's list.
+    body: usize,
     sdf: &'a LinkSdf,
     /// Link frame at the start and at the end of the step.
     start: Isometry3<f64>,
@@ -38,7 +40,14 @@ struct Link<'a> {
 
 /// Moves fluid particles that entered a rigid link over the step back out (see the module doc).
 /// `x_start`: the fluid's positions at the start of the step; `x`, `v`: at its end. `start_poses`:
-/// each body's pose at the start of the step. Returns how many particles were moved.
+/// each body's pose at the start of the step. `mass`: of one fluid particle. Returns how many
+/// particles were moved and, per body, the force and the torque about its link origin that take
+/// up the momentum the fluid lost (world axes; per unit depth in 2D), so that momentum is kept.
+pub struct KeptOut {
+    pub moved: usize,
+    pub wrenches: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn keep_fluid_out<const D: usize>(
     bodies: &[Body],
@@ -49,15 +58,18 @@ pub fn keep_fluid_out<const D: usize>(
     v: &mut [Vect<D>],
     dt: f64,
     r0: f64,
-) -> usize {
+    mass: f64,
+) -> KeptOut {
     let links: Vec<Link> = bodies
         .iter()
         .zip(start_poses)
-        .filter(|(b, _)| b.kind != BodyKind::Deformable)
-        .filter_map(|(b, p0)| {
+        .enumerate()
+        .filter(|(_, (b, _))| b.kind != BodyKind::Deformable)
+        .filter_map(|(i, (b, p0))| {
             let sdf = b.shape.as_deref()?;
             let (lo, hi) = b.aabb;
             Some(Link {
+                body: i,
                 sdf,
                 start: *p0,
                 end: b.pose,
@@ -66,22 +78,50 @@ pub fn keep_fluid_out<const D: usize>(
             })
         })
         .collect();
-    if links.is_empty() {
-        return 0;
+    let n = links.len();
+    if n == 0 {
+        return KeptOut {
+            moved: 0,
+            wrenches: Vec::new(),
+        };
     }
     let eps = 1e-4 * r0;
-    x.par_iter_mut()
+    let zero = || (0usize, vec![(Vector3::zeros(), Vector3::zeros()); n]);
+    let (moved, sums) = x
+        .par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(x_start.par_iter())
         .with_min_len(512)
-        .map(|((x, v), x0)| {
+        .fold(zero, |(mut count, mut acc), ((x, v), x0)| {
             let mut moved = false;
-            for link in &links {
-                moved |= keep_out_of(link, domain, x0, x, v, dt, eps);
+            for (k, link) in links.iter().enumerate() {
+                let before = from_sim::<D>(v);
+                if keep_out_of(link, domain, x0, x, v, dt, eps) {
+                    moved = true;
+                    let f = (before - from_sim::<D>(v)) * (mass / dt);
+                    let arm = from_sim::<D>(x) - link.end.translation.vector;
+                    acc[k].0 += f;
+                    acc[k].1 += arm.cross(&f);
+                }
             }
-            usize::from(moved)
+            count += usize::from(moved);
+            (count, acc)
         })
-        .sum()
+        .reduce(zero, |(ca, mut a), (cb, b)| {
+            for (p, q) in a.iter_mut().zip(b) {
+                p.0 += q.0;
+                p.1 += q.1;
+            }
+            (ca + cb, a)
+        });
+    KeptOut {
+        moved,
+        wrenches: links
+            .iter()
+            .zip(sums)
+            .map(|(l, (f, t))| (l.body, f, t))
+            .collect(),
+    }
 }
 
 fn keep_out_of<const D: usize>(

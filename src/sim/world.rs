@@ -2,6 +2,7 @@
 //! call per stage; each stage is a method below that records its own wall time and calls into the
 //! file named for it. Stages a scene does not use cost nothing.
 
+use super::axes::to_sim;
 use super::bodies::Bodies;
 use super::body_collision;
 use super::boundary::{band_weight, reaction_forces, Boundary};
@@ -571,7 +572,7 @@ impl<const D: usize> World<D> {
         }
         let t0 = Instant::now();
         let f = &mut self.fluid;
-        st.kept_out = body_collision::keep_fluid_out(
+        let kept = body_collision::keep_fluid_out(
             &self.bodies.list,
             &self.poses_start,
             &self.domain,
@@ -580,7 +581,23 @@ impl<const D: usize> World<D> {
             &mut f.v,
             dt as f64,
             self.params.spacing as f64,
+            f.mass as f64,
         );
+        st.kept_out = kept.moved;
+        // The momentum the fluid lost goes to the link: into its wrench, and into what a flow
+        // drive gives back.
+        let depth = self.depth_scale();
+        for (k, force, torque) in kept.wrenches {
+            let b = &mut self.bodies.list[k];
+            b.wrench.force += force * depth;
+            b.wrench.torque += torque * depth;
+            let inv = b.pose.rotation.inverse();
+            b.wrench.force_link = inv * b.wrench.force;
+            b.wrench.torque_link = inv * b.wrench.torque;
+            if self.params.drive.is_some() {
+                self.solid_force += to_sim::<D>(&force);
+            }
+        }
         self.x_start.clear();
         st.coupling_ms += ms(t0);
     }
