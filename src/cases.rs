@@ -103,6 +103,12 @@ pub const CASES: &[Case] = &[
         measure: Measure::Body,
     },
     Case {
+        name: "default",
+        description: "the embedded default scene (config/default.yaml): the two-link paddle arm, blade in, sweeping a 2D tank, r0 = 8 mm, DFSPH, turbulence on, 6 s; the real-time case",
+        scene: include_str!("../config/default.yaml"),
+        measure: Measure::Body,
+    },
+    Case {
         name: "arm3d",
         description: "the default scene's two-link paddle arm, blade included, in a 3D tank 1.0 x 0.4 x 0.6 m with 0.3 m of water, r0 = 0.015 m, ~36k fluid particles, turbulence on, 1 s; the robot case",
         scene: include_str!("../config/arm3d.yaml"),
