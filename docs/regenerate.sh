@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates the figures under docs/ that docs/benchmarks.md shows:
-#   docs/sweep/    the quick sweep's charts (fluid_bench sweep --quick; the full sweep is
+#   docs/sweep/    the quick sweep's charts, and under robot/ config/sweeps/robot_stability.yaml's (fluid_bench sweep --quick; the full sweep is
 #                  `fluid_bench sweep config/sweeps/full.yaml --out DIR`, hours)
 #   docs/pictures/ a contact sheet of each paper scene, recorded by the node and drawn by
 #                  `fluid_node render` (turbulence off / on side by side for the cube)
@@ -20,6 +20,11 @@ cp "$work/sweep/runs.csv" "$work/sweep/summary.json" docs/sweep/
 "$bin/fluid_bench" sweep config/sweeps/scaling.yaml --no-progress --out "$work/scaling" > /dev/null
 cp "$work/scaling/scaling.png" docs/sweep/scaling_10k_1m.png
 cp "$work/scaling/runs.csv" docs/sweep/scaling_runs.csv
+# The robot scenes' stability map: towed plate against thickness, default scene iterations
+# against Δt (about 1.5 min).
+"$bin/fluid_bench" sweep config/sweeps/robot_stability.yaml --no-progress --out "$work/robot" > /dev/null
+mkdir -p docs/sweep/robot
+cp "$work"/robot/*.png "$work/robot/runs.csv" "$work/robot/summary.json" docs/sweep/robot/
 
 # The node speaks DDS: it runs in a private network namespace with only loopback (no packet leaves).
 record() { # name scene seconds [extra -p ...]

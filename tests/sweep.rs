@@ -258,6 +258,8 @@ fn quick_sweep_writes_rows_charts_front_and_fit() {
         stems.push(format!("stability_{}", m.name));
         if m.particles.len() > 1 {
             stems.push(format!("max_dt_{}", m.name));
+        } else {
+            stems.push(format!("iterations_{}", m.name));
         }
     }
     stems.push("scaling".into());
@@ -276,6 +278,16 @@ fn sweep_specs_parse_and_errors_name_the_field() {
     let text = std::fs::read_to_string("config/sweeps/full.yaml").unwrap();
     let full = Spec::from_yaml(&text, "config/sweeps/full.yaml").unwrap();
     assert_eq!(full.accuracy.unwrap().series.len(), 4);
+    let text = std::fs::read_to_string("config/sweeps/robot_stability.yaml").unwrap();
+    let robot = Spec::from_yaml(&text, "config/sweeps/robot_stability.yaml").unwrap();
+    assert_eq!(robot.stability[0].thickness, Some(0.01));
+    let e = Spec::from_yaml(
+        "stability: [{name: m, case: towed_body3d, duration: 0.1, dt: [0.001], thickness: -1, variants: [{name: a}]}]\n",
+        "s.yaml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("thickness must be positive"), "{e}");
     let e = Spec::from_yaml(
         "scaling: {case: dambreak3d, particles: [1], steps: 1, threads: [1], step: 2}\n",
         "s.yaml",

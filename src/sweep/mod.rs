@@ -166,15 +166,17 @@ fn mark_pareto(rows: &mut [Row]) -> Map<String, Value> {
     out
 }
 
-const OUTCOMES: [(Outcome, RGBColor); 4] = [
+const OUTCOMES: [(Outcome, RGBColor); 5] = [
     (Outcome::Stable, RGBColor(0, 158, 115)),
     (Outcome::Compression, RGBColor(240, 190, 40)),
+    (Outcome::Leak, RGBColor(120, 60, 170)),
     (Outcome::Guard, RGBColor(213, 60, 0)),
     (Outcome::Failed, RGBColor(150, 150, 150)),
 ];
 
 /// The heat map of one stability map (Δt across, variant × spacing down) and, when it has more
-/// than one spacing, the largest stable Δt against spacing.
+/// than one spacing, the largest stable Δt against spacing (or against the body's thickness in
+/// r0, when the map names it); with one spacing, each variant's iterations per step against Δt.
 fn stability_charts(
     out: &Path,
     m: &spec::StabilityMap,
@@ -195,11 +197,14 @@ fn stability_charts(
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut largest = Vec::new();
     let mut max_dt_series = Vec::new();
+    let mut iteration_series = Vec::new();
     for v in &m.variants {
         let mut pts = Vec::new();
         for &s in &spacings {
             let of = |r: &&&Row| r.variant == v.name && (r.spacing - s).abs() <= 1e-12 * s.abs();
-            row_names.push(if several {
+            row_names.push(if let Some(t) = m.thickness.filter(|_| several) {
+                format!("{}, {:.2} r0 thick", v.name, t / s)
+            } else if several {
                 format!("{}, r0 = {:.4} m", v.name, s)
             } else {
                 v.name.clone()
@@ -221,10 +226,31 @@ fn stability_charts(
                 .filter(|r| r.outcome == Outcome::Stable)
                 .map(|r| r.dt_set)
                 .fold(f64::NAN, f64::max);
-            largest.push(json!({"variant": v.name, "spacing": s,
-                                "largest_stable_dt": if best.is_finite() { json!(best) } else { Value::Null }}));
+            let mut entry = json!({"variant": v.name, "spacing": s,
+                                "largest_stable_dt": if best.is_finite() { json!(best) } else { Value::Null }});
+            if let Some(t) = m.thickness {
+                entry["thickness_r0"] = json!(t / s);
+            }
+            largest.push(entry);
             if best.is_finite() {
-                pts.push((s, best));
+                pts.push((m.thickness.map_or(s, |t| t / s), best));
+            }
+            if !several {
+                let its =
+                    m.dt.iter()
+                        .filter_map(|&dt| {
+                            let r = rows.iter().filter(of).find(|r| r.dt_set == dt)?;
+                            let ran = matches!(
+                                r.outcome,
+                                Outcome::Stable | Outcome::Compression | Outcome::Leak
+                            );
+                            (ran && r.iterations.is_finite()).then_some((dt, r.iterations))
+                        })
+                        .collect();
+                iteration_series.push(Series {
+                    name: v.name.clone(),
+                    points: its,
+                });
             }
         }
         max_dt_series.push(Series {
@@ -246,6 +272,7 @@ fn stability_charts(
                 let name = match o {
                     Outcome::Stable => "stable",
                     Outcome::Compression => "mean compression > η",
+                    Outcome::Leak => "fluid through the body",
                     Outcome::Guard => "guard tripped",
                     Outcome::Failed => "failed / not run",
                 };
@@ -255,16 +282,40 @@ fn stability_charts(
     };
     let mut files = charts::heat_map(out, &format!("stability_{}", m.name), &map)?;
     if several {
-        let t = format!("{}: largest stable Δt against spacing", m.name);
+        let against = if m.thickness.is_some() {
+            "body thickness"
+        } else {
+            "spacing"
+        };
+        let t = format!("{}: largest stable Δt against {against}", m.name);
         files.extend(charts::lines(
             out,
             &format!("max_dt_{}", m.name),
             &Lines {
                 title: &t,
-                x_desc: "particle spacing r0 (m)",
+                x_desc: if m.thickness.is_some() {
+                    "body thickness (particle spacings r0)"
+                } else {
+                    "particle spacing r0 (m)"
+                },
                 y_desc: "largest stable Δt (s)",
                 log_x: false,
                 series: max_dt_series,
+                fits: Vec::new(),
+            },
+        )?);
+    }
+    if iteration_series.iter().any(|s| !s.points.is_empty()) {
+        let t = format!("{}: pressure iterations per step against Δt", m.name);
+        files.extend(charts::lines(
+            out,
+            &format!("iterations_{}", m.name),
+            &Lines {
+                title: &t,
+                x_desc: "Δt (s)",
+                y_desc: "mean iterations per step",
+                log_x: true,
+                series: iteration_series,
                 fits: Vec::new(),
             },
         )?);

@@ -216,7 +216,9 @@ pub fn run_cell(cell: &Cell, bar: &ProgressBar) -> Row {
             row.iterations = get(&out, "iterations");
             row.density_error_avg = get(&out, "density_error_avg");
             row.wall_per_sim_s = row.wall_s / row.sim_time;
-            row.outcome = if row.density_error_avg > row.eta {
+            row.outcome = if get(&out, "leaked_particles") > 0.0 {
+                Outcome::Leak
+            } else if row.density_error_avg > row.eta {
                 Outcome::Compression
             } else {
                 Outcome::Stable

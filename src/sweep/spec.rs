@@ -125,6 +125,10 @@ pub struct StabilityMap {
     /// Target fluid particle counts; more than one adds the largest-stable-Δt map.
     #[serde(default)]
     pub particles: Vec<usize>,
+    /// The thickness of the case's body, m: the largest stable Δt is then charted against the
+    /// body's thickness in particle spacings (thickness / r0) instead of against r0.
+    #[serde(default)]
+    pub thickness: Option<f64>,
     #[serde(default)]
     pub set: BTreeMap<String, serde_yaml::Value>,
 }
@@ -195,6 +199,12 @@ impl Spec {
             if !(m.duration.is_finite() && m.duration > 0.0) {
                 return Err(format!(
                     "stability '{}': duration must be positive (s)",
+                    m.name
+                ));
+            }
+            if m.thickness.is_some_and(|t| !(t.is_finite() && t > 0.0)) {
+                return Err(format!(
+                    "stability '{}': thickness must be positive (m)",
                     m.name
                 ));
             }

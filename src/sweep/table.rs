@@ -13,6 +13,8 @@ pub enum Outcome {
     Guard,
     /// Ran to the end, but its mean compression exceeds η.
     Compression,
+    /// Ran to the end, but fluid crossed a thin body (the case's `leaked_particles` > 0).
+    Leak,
     /// Failed for another reason (a scene error): see `message`.
     Failed,
 }
@@ -23,6 +25,7 @@ impl Outcome {
             Outcome::Stable => "stable",
             Outcome::Guard => "guard",
             Outcome::Compression => "compression",
+            Outcome::Leak => "leak",
             Outcome::Failed => "failed",
         }
     }
@@ -32,6 +35,7 @@ impl Outcome {
             Outcome::Stable,
             Outcome::Guard,
             Outcome::Compression,
+            Outcome::Leak,
             Outcome::Failed,
         ]
         .into_iter()

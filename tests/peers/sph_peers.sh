@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peers side by side: fluid-node PCISPH, SPlisHSPlasH 2.19 (PyPI pysplishsplash)
+# Peers side by side: fluid-node PCISPH and DFSPH, SPlisHSPlasH 2.19 (PyPI pysplishsplash)
 # PCISPH and DFSPH, and salva3d DFSPH on the identical dambreak3d scene (config/dambreak3d.yaml),
 # at 24,000 and 98,304 fluid particles, equal threads; prints a table of ms per step,
 # iterations, measured mean compression and worst particle, peak memory and fluid-node / peer.
@@ -113,6 +113,7 @@ for N in $SIZES; do
     bench=(target/release/fluid_bench dambreak3d --particles "$N" --threads "$THREADS"
         --steps "$STEPS" --warmup-steps "$WARM" --json "${EXTRA[@]}")
     run_one fluidnode_pcisph "$N" "${bench[@]}"
+    run_one fluidnode_dfsph "$N" "${bench[@]}" --method dfsph
     SPACING=$(tail -n 1 "$RESULTS" | "$PY" -c 'import json,sys; print(json.loads(sys.stdin.read())["spacing"])')
     for m in pcisph dfsph; do
         skip "sph_$m" && continue
@@ -125,6 +126,7 @@ for N in $SIZES; do
             --particles "$N" --threads "$THREADS" --steps "$STEPS" --warmup-steps "$WARM" --json
     fi
     run_one fluidnode_pcisph "$N" "${bench[@]}"
+    run_one fluidnode_dfsph "$N" "${bench[@]}" --method dfsph
 done
 LOAD_END=$(cut -d' ' -f1-3 /proc/loadavg)
 
@@ -137,6 +139,7 @@ rows = [json.loads(l) for l in open(sys.argv[1])]
 machine = sys.argv[3]
 names = {
     "fluidnode_pcisph": "fluid-node PCISPH",
+    "fluidnode_dfsph": "fluid-node DFSPH",
     "splishsplash_pcisph": "SPlisHSPlasH 2.19 PCISPH",
     "splishsplash_dfsph": "SPlisHSPlasH 2.19 DFSPH",
     "salva_dfsph": "salva3d 0.11 DFSPH",
@@ -167,9 +170,11 @@ csv = ["size,solver,method,ms_per_step,iterations,density_error_avg,density_erro
 goals = []
 for size in sorted({r["size"] for r in rows}):
     table = {lab: merged(by[(size, lab)]) for lab in names if by.get((size, lab))}
-    ours = table.get("fluidnode_pcisph")
+    # Each peer is compared with fluid-node running the same method (salva3d: DFSPH).
+    ours_of = lambda lab: table.get("fluidnode_pcisph" if lab.endswith("pcisph") else "fluidnode_dfsph")
     for lab, r in table.items():
-        ratio = "" if lab == "fluidnode_pcisph" or not ours else f"{ours['ms_per_step'] / r['ms_per_step']:.3f}"
+        ours = ours_of(lab)
+        ratio = "" if lab.startswith("fluidnode") or not ours else f"{ours['ms_per_step'] / r['ms_per_step']:.3f}"
         ms = f"{r['ms_per_step']:.1f}"
         if len(r["ms_list"]) > 1:
             ms += "*"
@@ -178,21 +183,21 @@ for size in sorted({r["size"] for r in rows}):
               f"{pct(r['density_error_max'], True):>8} {r['max_rss_mb']:>8.0f} {ratio:>15}")
         csv.append(",".join(str(v) for v in (size, lab.split("_")[0], r["method"], r["ms_per_step"], r.get("iterations"),
                    r["density_error_avg"], r["density_error_max"], r["max_rss_mb"], r["steps"], r["warmup_steps"], r.get("threads"))))
-    if ours:
-        for lab, want, what in (("splishsplash_pcisph", 1 / 3, "at most 1/3 of SPlisHSPlasH PCISPH's time"),
-                                ("splishsplash_dfsph", 1.0, "faster than SPlisHSPlasH DFSPH")):
-            p = table.get(lab)
-            if not p:
-                continue
-            ratio = ours["ms_per_step"] / p["ms_per_step"]
-            t_ok = ratio <= want if want < 1 else ratio < want
-            c_ok = ours["density_error_avg"] <= p["density_error_avg"]
-            goals.append(f"  {size}: fluid-node PCISPH {what}: ratio {ratio:.3f} (goal {'<=' if want < 1 else '<'} {want:.3f}) "
-                         f"{'MET' if t_ok else 'MISSED by x%.2f' % (ratio / want)}; mean compression {pct(ours['density_error_avg'])}% vs "
-                         f"{pct(p['density_error_avg'])}% {'(equal or lower: MET)' if c_ok else '(higher: MISSED by x%.2f)' % (ours['density_error_avg'] / p['density_error_avg'])}")
+    for ours_lab, lab, want, what in (("fluidnode_pcisph", "splishsplash_pcisph", 1 / 3, "PCISPH at most 1/3 of SPlisHSPlasH PCISPH's time"),
+                                      ("fluidnode_dfsph", "splishsplash_dfsph", 1 / 2, "DFSPH at most 1/2 of SPlisHSPlasH DFSPH's time")):
+        ours, p = table.get(ours_lab), table.get(lab)
+        if not ours or not p:
+            continue
+        ratio = ours["ms_per_step"] / p["ms_per_step"]
+        t_ok = ratio <= want
+        c_ok = ours["density_error_avg"] <= p["density_error_avg"]
+        goals.append(f"  {size}: fluid-node {what}: ratio {ratio:.3f} (goal <= {want:.3f}) "
+                     f"{'MET' if t_ok else 'MISSED by x%.2f' % (ratio / want)}; mean compression {pct(ours['density_error_avg'])}% vs "
+                     f"{pct(p['density_error_avg'])}% {'(equal or lower: MET)' if c_ok else '(higher: MISSED by x%.2f)' % (ours['density_error_avg'] / p['density_error_avg'])}")
 print("* fluid-node ran before and after the peers: mean of the two medians "
-      + "; ".join(f"{s}: " + " / ".join(f"{m:.1f}" for m in merged(by[(s, 'fluidnode_pcisph')])["ms_list"])
-                  for s in sorted({r['size'] for r in rows}) if by.get((s, 'fluidnode_pcisph'))))
+      + "; ".join(f"{s} {lab.split('_')[1]}: " + " / ".join(f"{m:.1f}" for m in merged(by[(s, lab)])["ms_list"])
+                  for s in sorted({r['size'] for r in rows}) for lab in ("fluidnode_pcisph", "fluidnode_dfsph")
+                  if by.get((s, lab))))
 print("ms/step: wall median over the timed steps; mean compr: mean over particles of max(rho - rho0, 0) / rho0 and worst: max rho / rho0 - 1,")
 print("both from each solver's own per-particle densities at the start of each step, averaged over the timed steps; peak MB: max RSS (/usr/bin/time -v),")
 print("SPlisHSPlasH's includes the Python interpreter and numpy; fluid-node/peer: ratio of ms/step (below 1: fluid-node faster); salva reports no iteration count.")
