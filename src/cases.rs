@@ -386,6 +386,10 @@ fn run_world<const D: usize>(
             let e = dambreak::compare(&samples, a, g, hi[D - 1] - lo[D - 1]);
             out.insert("front_error".into(), json!(e.front_error));
             out.insert("height_error".into(), json!(e.height_error));
+            out.insert(
+                "height_error_undelayed".into(),
+                json!(e.height_error_undelayed),
+            );
             out.insert("delay".into(), json!(e.delay));
             if opts.history {
                 out.insert(

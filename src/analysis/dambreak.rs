@@ -52,6 +52,8 @@ pub struct DamBreakErrors {
     pub front_error: f64,
     /// Largest relative height error for 0.5 ≤ τ ≤ 3.
     pub height_error: f64,
+    /// The same with no delay: the height curve on the experiment's own time origin.
+    pub height_error_undelayed: f64,
 }
 
 fn interp(samples: &[(f64, f64)], t: f64) -> f64 {
@@ -68,7 +70,9 @@ fn interp(samples: &[(f64, f64)], t: f64) -> f64 {
 }
 
 /// Fits the delay Δt ∈ [0, 0.2·sqrt(a/2g)] (the simulation shifted later, for the gate's opening)
-/// that minimises the front error, and applies it to both curves. `samples` must start at t = 0
+/// that minimises the front error, and applies it to both curves; the height is also compared
+/// with no delay (`height_error_undelayed`): the front's lead does not shrink with resolution,
+/// so the two curves are compared on different time origins. `samples` must start at t = 0
 /// and cover τ = 3.
 pub fn compare(samples: &[Sample], a: f64, g: f64, initial_height: f64) -> DamBreakErrors {
     let front_ref: Vec<(f64, f64)> = two_columns(MARTIN_MOYCE_FRONT_CSV)
@@ -101,13 +105,16 @@ pub fn compare(samples: &[Sample], a: f64, g: f64, initial_height: f64) -> DamBr
             best = (d, e);
         }
     }
-    let height_error = height_ref
-        .iter()
-        .map(|&(tau, hv)| (interp(&hh, tau / t_height - best.0) - hv).abs() / hv)
-        .fold(0.0, f64::max);
+    let height_err = |delay: f64| {
+        height_ref
+            .iter()
+            .map(|&(tau, hv)| (interp(&hh, tau / t_height - delay) - hv).abs() / hv)
+            .fold(0.0, f64::max)
+    };
     DamBreakErrors {
         delay: best.0,
         front_error: best.1,
-        height_error,
+        height_error: height_err(best.0),
+        height_error_undelayed: height_err(0.0),
     }
 }
