@@ -46,3 +46,8 @@ bodies:
 # Solid-induced turbulence (paper Sec. IV) behind the arm, with the defaults of docs/scenes.md.
 turbulence:
   enabled: true
+# Pressure probes (~/probes/<name>/pressure, sensor_msgs/FluidPressure, absolute): one on the
+# tank floor under the arm's base, one on the forearm's lower face (link frame), moving with it.
+probes:
+  - {name: floor, position: [0.5, 0.0]}
+  - {name: forearm, body: arm, link: forearm, position: [0.075, 0, -0.015]}

@@ -28,3 +28,6 @@ fluid_blocks:
 settle:
   time: 2.0
   damping: 5.0
+# A pressure probe on the floor's centre: it reads rho0*g*d (fluid_bench probe_floor_error).
+probes:
+  - {name: floor, position: [0.3, 0.0]}

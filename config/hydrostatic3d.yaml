@@ -29,3 +29,6 @@ fluid_blocks:
 settle:
   time: 2.0
   damping: 5.0
+# A pressure probe on the floor's centre: it reads rho0*g*d (fluid_bench probe_floor_error).
+probes:
+  - {name: floor, position: [0.15, 0.03, 0.0]}

@@ -3,7 +3,7 @@
 //! with no options is exactly its validated setup.
 
 use crate::analysis::bodies::{BuoyancyAverager, LeakTracker};
-use crate::analysis::{cylinder, dambreak, hydrostatic, turbulence};
+use crate::analysis::{cylinder, dambreak, hydrostatic, lobovsky, turbulence, wrench};
 use crate::scene::{build, Scene};
 use crate::sim::pressure::Method;
 use crate::sim::{StepStats, World};
@@ -31,6 +31,9 @@ pub enum Measure {
     /// coefficient and Strouhal number over the second half of the run, against the 2D
     /// literature.
     Cylinder,
+    /// Dam-break pressure on the far wall against Lobovsky et al. 2014: each probe's arrival,
+    /// impulse, peak and plateau after one common time shift (`analysis::lobovsky`).
+    Lobovsky,
     None,
 }
 
@@ -39,6 +42,8 @@ pub struct Case {
     pub description: &'static str,
     pub scene: &'static str,
     pub measure: Measure,
+    /// Where the steady window that `wrench_noise` reads starts, s; None: half the duration.
+    pub steady_from: Option<f64>,
 }
 
 pub const CASES: &[Case] = &[
@@ -47,96 +52,126 @@ pub const CASES: &[Case] = &[
         description: "2D tank 30 particles deep, settled: pressure bins and floor force vs rho0*g",
         scene: include_str!("../config/hydrostatic2d.yaml"),
         measure: Measure::Hydrostatic,
+        steady_from: None,
     },
     Case {
         name: "hydrostatic3d",
         description: "3D tank 30 particles deep, settled: pressure bins and floor force vs rho0*g",
         scene: include_str!("../config/hydrostatic3d.yaml"),
         measure: Measure::Hydrostatic,
+        steady_from: None,
     },
     Case {
         name: "dambreak2d",
         description: "2D dam break, a = 0.146 m, 40 particles across: front and height vs Martin & Moyce 1952",
         scene: include_str!("../config/dambreak2d.yaml"),
         measure: Measure::DamBreak2d,
+        steady_from: None,
     },
     Case {
         name: "buoyancy3d",
         description: "Archimedes: a fixed box 20 particles across fully submerged, settled force vs rho0*g*V",
         scene: include_str!("../config/buoyancy3d.yaml"),
         measure: Measure::Buoyancy,
+        steady_from: None,
     },
     Case {
         name: "towed_body3d",
         description: "a plate one spacing thick towed face-on at 2 m/s for 1 s: no fluid crosses it",
         scene: include_str!("../config/towed_body3d.yaml"),
         measure: Measure::Leak,
+        steady_from: Some(0.3),
     },
     Case {
         name: "dambreak3d",
         description: "3D dam break side by side with SPlisHSPlasH: 24,000 fluid particles (--particles 98304 for the large one)",
         scene: include_str!("../config/dambreak3d.yaml"),
         measure: Measure::None,
+        steady_from: None,
     },
     Case {
         name: "cube_flow2d",
         description: "paper Fig. 5, 2D: a fixed square in a 20 m/s periodic stream, r0 = 0.008 m, ~6k fluid particles; wake_fraction after 3 body lengths (--turbulence on|off)",
         scene: include_str!("../config/cube_flow2d.yaml"),
         measure: Measure::Wake,
+        steady_from: None,
     },
     Case {
         name: "cube_flow3d",
         description: "paper Fig. 5: a fixed cube in a 20 m/s periodic stream, ~100k fluid particles; wake_fraction after 3 body lengths (--turbulence on|off)",
         scene: include_str!("../config/cube_flow3d.yaml"),
         measure: Measure::Wake,
+        steady_from: None,
     },
     Case {
         name: "square_stream2d",
         description: "a deformable square (shape matching, pinned at its centre) in a 0.5 m/s periodic stream, ~1.7k fluid particles: the sweep's shape-matching stability map",
         scene: include_str!("../config/square_stream2d.yaml"),
         measure: Measure::None,
+        steady_from: None,
     },
     Case {
         name: "propeller2d",
         description: "paper Fig. 6, 2D: a deformable propeller (urdf/propeller.urdf's y = 0 section) held at its hub in a 0.5 m/s periodic stream, r0 = 0.008 m, dt 1 ms, ~6k fluid particles, 1 s; body displacement, deformation and wake (--turbulence on|off)",
         scene: include_str!("../config/propeller2d.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "default",
         description: "the embedded default scene (config/default.yaml): the two-link paddle arm, blade in, sweeping a 2D tank, r0 = 8 mm, DFSPH, turbulence on, 6 s; the real-time case",
         scene: include_str!("../config/default.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "arm3d",
         description: "the default scene's two-link paddle arm, blade included, in a 3D tank 1.0 x 0.4 x 0.6 m with 0.3 m of water, r0 = 0.015 m, ~36k fluid particles, turbulence on, 1 s; the robot case",
         scene: include_str!("../config/arm3d.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "dolphin3d",
         description: "paper Fig. 7: a 1.2 m dolphin-like body (urdf/dolphin.urdf) swims at 1 m/s across a pool, tail joint ±0.3 rad at 2 Hz, r0 = 0.02 m, ~100k fluid + 3k solid particles, 1.2 s; turbulence and dissipation on (--dissipation off for the comparison)",
         scene: include_str!("../config/dolphin3d.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "elastic_bar2d",
         description: "paper Fig. 1 a/c, 2D: an upright elastic bar (urdf/elastic_bar.urdf) towed at 0.5 m/s by its top through a pool, r0 = 0.008 m, dt 1 ms, 1 s; deformation and wake (--turbulence off for Fig. 1 a)",
         scene: include_str!("../config/elastic_bar2d.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "elastic_bar3d",
         description: "paper Fig. 1 a/c, 3D: an upright elastic bar (urdf/elastic_bar.urdf) towed at 0.5 m/s by its top through a pool, r0 = 0.01 m, 1 s; deformation and wake (--turbulence off for Fig. 1 a)",
         scene: include_str!("../config/elastic_bar3d.yaml"),
         measure: Measure::Body,
+        steady_from: None,
     },
     Case {
         name: "cylinder2d",
         description: "flow past a circular cylinder, 2D, Re = 100 (-p fluid.viscosity 0.5 for Re = 200): D = 0.1 m = 20 r0, periodic 16 D x 20 D (blockage 5%), a relaxation zone holds U = 1 m/s; cd and strouhal over the second half of 20 s against the 2D literature",
         scene: include_str!("../config/cylinder2d.yaml"),
         measure: Measure::Cylinder,
+        steady_from: None,
+    },
+    Case {
+        name: "lobovsky2d",
+        description: "dam break against a wall, Lobovsky et al. 2014, 2D: a column 0.6 m x H = 0.3 m in a tank 1.61 m long, probes on the far wall at 3, 30 and 80 mm, to T = t sqrt(g/H) = 7; arrival, impulse, peak and plateau per probe",
+        scene: include_str!("../config/lobovsky2d.yaml"),
+        measure: Measure::Lobovsky,
+        steady_from: None,
+    },
+    Case {
+        name: "lobovsky3d",
+        description: "dam break against a wall, Lobovsky et al. 2014, 3D: the 2D case's tank 0.15 m wide, probes on the far wall's centre line; the benchmark",
+        scene: include_str!("../config/lobovsky3d.yaml"),
+        measure: Measure::Lobovsky,
+        steady_from: None,
     },
 ];
 
@@ -269,6 +304,15 @@ fn run_world<const D: usize>(
     let mut leak = w.bodies.list.first().map(LeakTracker::new);
     let mut history = cylinder::ForceHistory::default();
     let start = w.bodies.list.first().map(|b| (b.com_world(), w.time()));
+    // Every probe's gauge pressure at every step, from t = 0.
+    let mut probe_t = vec![w.time()];
+    let mut probe_p: Vec<Vec<f64>> = w.probe_pressures().iter().map(|&p| vec![p]).collect();
+    let floor_probe = w.probes().iter().position(|p| p.name == "floor");
+    // Each body's force along its motion, every step of the steady window (`wrench_noise`).
+    let steady_from = case.steady_from.unwrap_or(0.5 * duration);
+    let still = drag_direction_at_rest(scene);
+    let mut drag: Vec<Vec<f64>> = vec![Vec::new(); w.bodies.list.len()];
+    let mut floor_gauge = (0.0, 0u64);
     if let (Measure::Leak, Some(l)) = (case.measure, &mut leak) {
         l.update(w, 0);
     }
@@ -300,7 +344,13 @@ fn run_world<const D: usize>(
         }
         match case.measure {
             Measure::DamBreak2d => samples.push(dambreak::measure(w)),
-            Measure::Hydrostatic if w.time() > duration - 1.0 => forces.add(w),
+            Measure::Hydrostatic if w.time() > duration - 1.0 => {
+                forces.add(w);
+                if let Some(k) = floor_probe {
+                    floor_gauge.0 += w.probe_pressures()[k];
+                    floor_gauge.1 += 1;
+                }
+            }
             Measure::Buoyancy if w.time() > duration - 0.5 => {
                 let c = w.bodies.list[0].com_world();
                 buoyancy.add(w, 0, &c)
@@ -314,6 +364,23 @@ fn run_world<const D: usize>(
                 }
             }
             _ => {}
+        }
+        if w.time() > steady_from + 1e-9 {
+            for (series, b) in drag.iter_mut().zip(&w.bodies.list) {
+                let v = b.velocity;
+                let along = if v.norm() > 1e-3 {
+                    v.normalize()
+                } else {
+                    still
+                };
+                series.push(b.wrench.force.dot(&along));
+            }
+        }
+        if !probe_p.is_empty() {
+            probe_t.push(w.time());
+            for (series, &p) in probe_p.iter_mut().zip(w.probe_pressures()) {
+                series.push(p);
+            }
         }
         progress(&st, elapsed);
     }
@@ -366,9 +433,39 @@ fn run_world<const D: usize>(
     {
         out.insert(format!("{name}_ms_per_step"), json!(stage[k] / n));
     }
+    // The body that carries the largest mean drag: its noise is the case's.
+    if let Some((k, series)) = drag
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.len() >= wrench::NOISE_WINDOW)
+        .max_by(|a, b| mean_abs(a.1).total_cmp(&mean_abs(b.1)))
+    {
+        out.insert("wrench_noise".into(), json!(wrench::noise(series)));
+        out.insert("wrench_noise_body".into(), json!(w.bodies.list[k].name));
+        out.insert(
+            "wrench_mean_drag_n".into(),
+            json!(series.iter().sum::<f64>() / series.len() as f64),
+        );
+    }
+    if !probe_p.is_empty() {
+        let series: Map<String, Value> = w
+            .probes()
+            .iter()
+            .zip(&probe_p)
+            .map(|(p, s)| (p.name.clone(), json!({ "t": probe_t, "gauge_pa": s })))
+            .collect();
+        out.insert("probes".into(), Value::Object(series));
+    }
     let full = w.time() >= duration - 1e-9;
     match case.measure {
         Measure::Hydrostatic if full => {
+            if floor_gauge.1 > 0 {
+                let (_, depth) = hydrostatic::pressure_bins(w);
+                let rho_g_d = (w.fluid.rest_density * w.params.gravity.norm()) as f64 * depth;
+                let mean = floor_gauge.0 / floor_gauge.1 as f64;
+                out.insert("probe_floor_error".into(), json!(mean / rho_g_d - 1.0));
+                out.insert("probe_floor_pa".into(), json!(mean));
+            }
             let r = forces.report(w);
             out.insert("floor_force_error".into(), json!(r.floor_force_error));
             out.insert("wall_force_error".into(), json!(r.wall_force_error));
@@ -441,9 +538,93 @@ fn run_world<const D: usize>(
         Measure::Cylinder if !w.bodies.is_empty() => {
             cylinder_figures(scene, w, &history, opts.history, &mut out)
         }
+        Measure::Lobovsky if full => lobovsky_figures(scene, w, &probe_t, &probe_p, &mut out)?,
         _ => {}
     }
     Ok(out)
+}
+
+fn mean_abs(s: &[f64]) -> f64 {
+    (s.iter().sum::<f64>() / s.len().max(1) as f64).abs()
+}
+
+/// The direction `wrench_noise` reads the force of a body at rest along: the stream's (the
+/// drive's velocity, else the first fluid block's), else gravity's (a held body's static load).
+fn drag_direction_at_rest(scene: &Scene) -> nalgebra::Vector3<f64> {
+    let three = |v: &[f64]| match v.len() {
+        2 => nalgebra::Vector3::new(v[0], 0.0, v[1]),
+        _ => nalgebra::Vector3::new(v[0], v[1], v[2]),
+    };
+    let stream = scene
+        .drive
+        .as_ref()
+        .map(|d| three(&d.velocity))
+        .or_else(|| scene.fluid_blocks[0].velocity.as_deref().map(three))
+        .filter(|v| v.norm() > 0.0);
+    stream
+        .unwrap_or_else(|| three(&scene.gravity))
+        .try_normalize(0.0)
+        .unwrap_or_else(nalgebra::Vector3::z)
+}
+
+/// The JSON fields of [`Measure::Lobovsky`]: the probes' curves in T and P (H the first fluid
+/// block's height), each against the sensor at its height above the floor.
+fn lobovsky_figures<const D: usize>(
+    scene: &Scene,
+    w: &World<D>,
+    t: &[f64],
+    gauge: &[Vec<f64>],
+    out: &mut Map<String, Value>,
+) -> anyhow::Result<()> {
+    let b = &scene.fluid_blocks[0];
+    let (lo, hi) = (scene.vector(&b.min).unwrap(), scene.vector(&b.max).unwrap());
+    let height = hi[D - 1] - lo[D - 1];
+    let g = w.params.gravity.norm() as f64;
+    let rho_g_h = w.fluid.rest_density as f64 * g * height;
+    let floor = w.domain.lo[D - 1] as f64;
+    let t_scale = (g / height).sqrt();
+    let curves: Vec<(String, f64, lobovsky::Curve)> = w
+        .probes()
+        .iter()
+        .zip(w.probe_positions())
+        .zip(gauge)
+        .map(|((p, x), s)| {
+            let c = lobovsky::Curve {
+                t: t.iter().map(|t| t * t_scale).collect(),
+                p: s.iter().map(|p| p / rho_g_h).collect(),
+            };
+            (p.name.clone(), x.z - floor, c)
+        })
+        .collect();
+    let c = lobovsky::compare(&curves).map_err(anyhow::Error::msg)?;
+    out.insert("probe_time_shift".into(), json!(c.shift));
+    type Pick = fn(&lobovsky::ProbeComparison) -> f64;
+    let fields: [(&str, Pick); 4] = [
+        ("probe_arrival_error", |p| p.arrival_error),
+        ("probe_impulse_error", |p| p.impulse_error),
+        ("probe_peak_error", |p| p.peak_error),
+        ("probe_plateau_error", |p| p.plateau_error),
+    ];
+    for (key, pick) in fields {
+        let m: Map<String, Value> = c
+            .probes
+            .iter()
+            .map(|p| (p.name.clone(), json!(pick(p))))
+            .collect();
+        out.insert(key.into(), Value::Object(m));
+    }
+    let figs: Map<String, Value> = c
+        .probes
+        .iter()
+        .map(|p| {
+            let f = |x: &lobovsky::Figures| {
+                json!({"arrival": x.arrival, "impulse": x.impulse, "peak": x.peak, "plateau": x.plateau})
+            };
+            (p.name.clone(), json!({"z": p.z, "sim": f(&p.sim), "data": f(&p.data)}))
+        })
+        .collect();
+    out.insert("probe_figures".into(), Value::Object(figs));
+    Ok(())
 }
 
 /// The JSON fields of [`Measure::Cylinder`]: the free stream is the drive's target velocity (the

@@ -240,6 +240,7 @@ fn bridge_options<const D: usize>(
             .map(|p| (p.name.clone(), to_ros(&p.value)))
             .collect(),
         wrench_links: list.iter().map(|b| b.name.clone()).collect(),
+        probes: w.probes().iter().map(|p| p.name.clone()).collect(),
         pose_links,
         wrench_cmd_links: list
             .iter()

@@ -21,6 +21,7 @@ fn case_from(name: &'static str, yaml: String, measure: Measure) -> Case {
         description: "test",
         scene: Box::leak(yaml.into_boxed_str()),
         measure,
+        steady_from: None,
     }
 }
 

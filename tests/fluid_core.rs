@@ -10,13 +10,24 @@ use fluid_node::scene::build;
 use fluid_node::sim::pressure::Method;
 use fluid_node::with_world;
 
+/// The case as configured (PCISPH), its floor probe included.
 fn assert_hydrostatic(case: &str) {
-    assert_hydrostatic_with(case, RunOptions::default());
+    let out = assert_hydrostatic_with(case, RunOptions::default());
+    // The pressure probe on the floor's centre, averaged over the last second as the forces are.
+    assert!(
+        field(&out, "probe_floor_error").abs() <= 0.02,
+        "floor probe vs ρ0 g d"
+    );
 }
 
-pub fn assert_hydrostatic_with(case: &str, opts: RunOptions) {
-    let out = run_case(case, opts, 2).unwrap();
+pub fn assert_hydrostatic_with(
+    case: &str,
+    opts: RunOptions,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut out = run_case(case, opts, 2).unwrap();
+    let series = out.remove("probes");
     eprintln!("{case}: {out:?}");
+    assert!(series.is_some(), "the floor probe's series");
     let eta = 0.001;
     assert!(
         field(&out, "settled_density_error_avg") <= eta,
@@ -32,6 +43,7 @@ pub fn assert_hydrostatic_with(case: &str, opts: RunOptions) {
         field(&out, "wall_force_error") <= 0.005,
         "wall force vs weight"
     );
+    out
 }
 
 #[test]

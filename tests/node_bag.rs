@@ -263,6 +263,16 @@ fn bag_sigint_split_in_parts_passes_both_readers() {
             let link = topic.rsplit('/').nth(1).unwrap();
             assert_eq!(frame.as_str(), Some(link), "{topic}'s frame_id");
         }
+        // The default scene's probes, recorded as sensor_msgs/FluidPressure (absolute, Pa).
+        let probes = reader["probes"].as_object().unwrap();
+        for name in ["floor", "forearm"] {
+            let m = &probes[&format!("/fluid_node/probes/{name}/pressure")];
+            assert_eq!(
+                m["frame_id"].as_str(),
+                Some(format!("probe_{name}").as_str())
+            );
+            assert!(m["fluid_pressure"].as_f64().unwrap() >= 101_325.0, "{m}");
+        }
     }
     // Every part opens on its own in both readers, with messages in it.
     for p in v["rosbags_files"].as_array().unwrap() {

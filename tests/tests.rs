@@ -17,6 +17,7 @@ mod node_foxglove;
 mod node_inputs;
 mod node_services;
 mod paper_scenes;
+mod probes;
 mod render;
 mod robot;
 mod robot_scenes;

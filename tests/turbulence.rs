@@ -617,6 +617,7 @@ fn square_stream_10_s_stable_2d() {
         description: "test",
         scene: Box::leak(stream_yaml("cube_flow2d", 1.0).into_boxed_str()),
         measure: Measure::Wake,
+        steady_from: None,
     };
     let opts = RunOptions {
         overrides: ov,

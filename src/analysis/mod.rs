@@ -5,5 +5,7 @@ pub mod bodies;
 pub mod cylinder;
 pub mod dambreak;
 pub mod hydrostatic;
+pub mod lobovsky;
 pub mod reference;
 pub mod turbulence;
+pub mod wrench;

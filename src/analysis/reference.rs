@@ -7,6 +7,11 @@ pub const MARTIN_MOYCE_FRONT_CSV: &str = include_str!("dambreak_martin_moyce_195
 pub const MARTIN_MOYCE_HEIGHT_CSV: &str =
     include_str!("dambreak_martin_moyce_1952_column_height.csv");
 
+/// Lobovsky et al. 2014, dam-break wall pressure at 3, 30 and 80 mm: (sensor z in m, T =
+/// t·√(g/H), P = p/(ρ0·g·H)).
+pub const LOBOVSKY_WALL_PRESSURE_CSV: &str =
+    include_str!("dambreak_lobovsky_2014_wall_pressure.csv");
+
 /// 2D numerical flow past a circular cylinder at Re = 100 and 200 (Braza 1986, Liu 1998, Calhoun
 /// 2002, Russell & Wang 2003): study, Re, Cd mean, Cd amplitude, Cl amplitude, St.
 pub const CYLINDER_LITERATURE_CSV: &str =

@@ -93,6 +93,11 @@ const DEFS: &[MsgDef] = &[
         deps: &["std_msgs/Header", "geometry_msgs/Wrench"],
     },
     MsgDef {
+        name: "sensor_msgs/FluidPressure",
+        text: "std_msgs/Header header\nfloat64 fluid_pressure\nfloat64 variance\n",
+        deps: &["std_msgs/Header"],
+    },
+    MsgDef {
         name: "geometry_msgs/Transform",
         text: "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n",
         deps: &["geometry_msgs/Vector3", "geometry_msgs/Quaternion"],

@@ -66,6 +66,8 @@ pub struct BridgeOptions {
     pub runtime: Vec<String>,
     /// Links with a wrench topic (every coupled link).
     pub wrench_links: Vec<String>,
+    /// Pressure probes, by name: each has `~/probes/<name>/pressure`.
+    pub probes: Vec<String>,
     /// Links with a pose command topic (kinematic rig roots).
     pub pose_links: Vec<String>,
     /// Links with a wrench command topic (dynamic links).
@@ -96,6 +98,8 @@ pub struct Bridge {
     pub robot_description: Publisher<StringMsg>,
     /// Per `wrench_links` entry: (resolved topic, publisher).
     pub wrenches: Vec<(String, Publisher<WrenchStamped>)>,
+    /// Per probe, in `probes` order: (resolved topic, publisher).
+    pub probes: Vec<(String, Publisher<FluidPressure>)>,
     pub joint_states: (String, Subscription<JointState>),
     pub poses: Vec<(String, Subscription<PoseStamped>)>,
     pub wrench_cmds: Vec<(String, Subscription<WrenchStamped>)>,
@@ -363,6 +367,27 @@ impl Bridge {
             )?;
             wrenches.push((topic, p));
         }
+        let mut probes = Vec::new();
+        for name in &o.probes {
+            let topic = resolve(&format!("~/probes/{name}/pressure"));
+            reg(
+                &topic,
+                "sensor_msgs",
+                "FluidPressure",
+                true,
+                false,
+                10,
+                true,
+            );
+            let p = publisher(
+                &mut node,
+                &topic,
+                "sensor_msgs",
+                "FluidPressure",
+                reliable(10),
+            )?;
+            probes.push((topic, p));
+        }
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
         // Inputs are recorded as received; a bag replays them reliably.
@@ -466,6 +491,7 @@ impl Bridge {
             tf_static,
             robot_description,
             wrenches,
+            probes,
             joint_states,
             poses,
             wrench_cmds,

@@ -11,6 +11,7 @@ pub mod bridge;
 pub mod cloud;
 pub mod foxglove;
 pub mod inputs;
+pub mod lowpass;
 pub mod msgs;
 pub mod names;
 pub mod node;

@@ -136,6 +136,15 @@ pub struct WrenchStamped {
 }
 impl Message for WrenchStamped {}
 
+/// sensor_msgs/FluidPressure: absolute pressure, Pa.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FluidPressure {
+    pub header: Header,
+    pub fluid_pressure: f64,
+    pub variance: f64,
+}
+impl Message for FluidPressure {}
+
 /// geometry_msgs/Transform.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Transform {

@@ -7,6 +7,7 @@ use super::foxglove::Foxglove;
 use super::inputs::{
     check_frame, finite_vector, pose_to_isometry, RateLimitedLog, Reject, StampOrder,
 };
+use super::lowpass::WrenchFilter;
 use super::msgs::*;
 use super::param_table::NodeConfig;
 use super::record::Recorder;
@@ -14,6 +15,7 @@ use super::replay::{Input, InputTopics, Replay};
 use crate::scene::{build_dim, Scene};
 use crate::sim::axes::from_sim;
 use crate::sim::bodies::{BodyKind, Drive};
+use crate::sim::probes::ProbeAnchor;
 use crate::sim::world::World;
 use anyhow::anyhow;
 use nalgebra::{Isometry3, Vector3};
@@ -346,9 +348,13 @@ fn run_loop<const D: usize>(
     let mut last_warning: Option<Instant> = None;
     let mut paused = false;
     // Output at t = 0 so subscribers see the initial state.
+    let ambient = scene.ambient_pressure;
+    // The published wrench, low-passed when `wrench_lowpass_hz` asks (the bag records it too).
+    let mut filter = WrenchFilter::default();
+    filter.update(link_wrenches(w), 0.0, 0.0);
     publish_step(
         w,
-        s,
+        (s, ambient, &filter),
         bridge,
         out,
         &mut fluid_cloud,
@@ -377,6 +383,8 @@ fn run_loop<const D: usize>(
             }
             *w = build_dim::<D>(scene, file).map_err(|e| anyhow!("~/reset: {e}"))?;
             inputs = index_inputs(w, bridge);
+            filter.clear();
+            filter.update(link_wrenches(w), 0.0, 0.0);
             (cloud_tick, tf_tick, wrench_tick) = (
                 Ticker { next: 0.0 },
                 Ticker { next: 0.0 },
@@ -482,6 +490,7 @@ fn run_loop<const D: usize>(
             }
         }
         let st = *w.step()?;
+        filter.update(link_wrenches(w), st.dt as f64, s.params.wrench_lowpass_hz);
         for (b, peak) in w.bodies.list.iter().zip(summary.peak_wrench.iter_mut()) {
             peak.1 = peak.1.max(b.wrench.force.norm());
             peak.2 = peak.2.max(b.wrench.torque.norm());
@@ -493,7 +502,7 @@ fn run_loop<const D: usize>(
         let wrench = wrench_tick.due(t, s.params.wrench_rate);
         publish_step(
             w,
-            s,
+            (s, ambient, &filter),
             bridge,
             out,
             &mut fluid_cloud,
@@ -721,6 +730,19 @@ fn apply_input<const D: usize>(
     }
 }
 
+/// Every body's wrench in its link frame (force, torque), as the node publishes it.
+fn link_wrenches<const D: usize>(w: &World<D>) -> impl ExactSizeIterator<Item = [f64; 6]> + '_ {
+    w.bodies.list.iter().map(|b| {
+        let (f, t) = (&b.wrench.force_link, &b.wrench.torque_link);
+        [f.x, f.y, f.z, t.x, t.y, t.z]
+    })
+}
+
+/// A probe's frame: `probe_<name>`.
+pub fn probe_frame(name: &str) -> String {
+    format!("probe_{name}")
+}
+
 fn is_static(b: &crate::sim::bodies::Body) -> bool {
     b.kind == BodyKind::Kinematic && matches!(b.drive, Drive::Fixed)
 }
@@ -764,6 +786,21 @@ fn publish_latched<const D: usize>(
             });
         }
     }
+    // Each probe's frame, fixed to its link (which /tf moves) or to the tank.
+    for p in w.probes() {
+        let (parent, offset) = match p.anchor {
+            ProbeAnchor::Link(k) => (w.bodies.list[k].name.clone(), p.offset),
+            ProbeAnchor::Tank => ("tank".to_string(), p.offset - lo),
+        };
+        transforms.push(TransformStamped {
+            header: Header {
+                stamp: header.stamp,
+                frame_id: parent,
+            },
+            child_frame_id: probe_frame(&p.name),
+            transform: transform(&Isometry3::translation(offset.x, offset.y, offset.z)),
+        });
+    }
     let n = &bridge.names;
     emit(
         &bridge.tf_static,
@@ -783,7 +820,7 @@ fn publish_latched<const D: usize>(
 #[allow(clippy::too_many_arguments)]
 fn publish_step<const D: usize>(
     w: &World<D>,
-    s: &RunSettings,
+    (s, ambient, filter): (&RunSettings, f64, &WrenchFilter),
     bridge: &Bridge,
     out: &mut Sinks,
     fluid_cloud: &mut PointCloud2,
@@ -799,23 +836,47 @@ fn publish_step<const D: usize>(
     };
     emit(&bridge.clock, &n.clock, out, t, Clock { clock: stamp });
     if wrench {
-        let by_name: BTreeMap<&str, &crate::sim::bodies::Body> =
-            w.bodies.list.iter().map(|b| (b.name.as_str(), b)).collect();
+        let by_name: BTreeMap<&str, usize> = w
+            .bodies
+            .list
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (b.name.as_str(), k))
+            .collect();
         for (topic, p) in &bridge.wrenches {
             let link = topic.rsplit('/').nth(1).unwrap_or("");
-            if let Some(b) = by_name.get(link) {
+            let found = by_name
+                .get(link)
+                .and_then(|&k| filter.get(k).map(|f| (k, f)));
+            if let Some((k, f)) = found {
                 let m = WrenchStamped {
                     header: Header {
                         stamp,
-                        frame_id: b.name.clone(),
+                        frame_id: w.bodies.list[k].name.clone(),
                     },
                     wrench: Wrench {
-                        force: vec3(&b.wrench.force_link),
-                        torque: vec3(&b.wrench.torque_link),
+                        force: vec3(&Vector3::new(f[0], f[1], f[2])),
+                        torque: vec3(&Vector3::new(f[3], f[4], f[5])),
                     },
                 };
                 emit(p, topic, out, t, m);
             }
+        }
+        // Absolute pressure: the gauge reading over the ambient pressure above the surface.
+        for ((topic, p), (probe, gauge)) in bridge
+            .probes
+            .iter()
+            .zip(w.probes().iter().zip(w.probe_pressures()))
+        {
+            let m = FluidPressure {
+                header: Header {
+                    stamp,
+                    frame_id: probe_frame(&probe.name),
+                },
+                fluid_pressure: ambient + gauge,
+                variance: 0.0,
+            };
+            emit(p, topic, out, t, m);
         }
     }
     if tf {

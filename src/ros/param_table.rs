@@ -124,6 +124,18 @@ pub const PARAMS: &[ParamSpec<NodeConfig>] = &[
         set: |c, v| c.wrench_rate = float(&v),
     },
     ParamSpec {
+        name: "wrench_lowpass_hz",
+        ty: ParamType::Double,
+        default: Some("0.0"),
+        default_note: "off",
+        unit: "Hz",
+        range: Range::AtLeast(0.0),
+        description: "cutoff of a second-order Butterworth low-pass on the published ~/<link>/wrench (lag about 0.225 / cutoff s), 0 = off",
+        runtime: true,
+        get: |c| V::Double(c.wrench_lowpass_hz),
+        set: |c, v| c.wrench_lowpass_hz = float(&v),
+    },
+    ParamSpec {
         name: "cloud_decimation",
         ty: ParamType::Integer,
         default: Some("1"),
@@ -406,6 +418,8 @@ pub struct NodeConfig {
     pub tf_rate: f64,
     /// Hz of simulated time, 0 = every step. Runtime.
     pub wrench_rate: f64,
+    /// Cutoff of the published wrench's low-pass, Hz, 0 = off. Runtime.
+    pub wrench_lowpass_hz: f64,
     /// ≥ 1. Runtime.
     pub cloud_decimation: usize,
     /// m/s, > 0. Runtime.
@@ -519,6 +533,7 @@ impl NodeConfig {
             cloud_rate: 0.0,
             tf_rate: 0.0,
             wrench_rate: 0.0,
+            wrench_lowpass_hz: 0.0,
             cloud_decimation: 0,
             pose_speed_limit: 0.0,
             publish_tf: false,

@@ -5,14 +5,18 @@
 use super::bodies::{build_bodies, clear_fluid, thin_film};
 use super::config::{Scene, SceneError};
 use super::placement::{block_lattices, check_start};
+use crate::robot::ros_name;
+use crate::sim::axes::from_sim;
 use crate::sim::boundary::Boundary;
 use crate::sim::domain::Domain;
 use crate::sim::drive::{DampingZone, FlowDrive};
 use crate::sim::params::WorldParams;
 use crate::sim::pressure::pcisph::SolveParams;
+use crate::sim::probes::{Probe, ProbeAnchor};
 use crate::sim::turbulence::TurbulenceParams;
 use crate::sim::world::{World, WorldError};
 use crate::sim::{Real, Vect};
+use nalgebra::Vector3;
 
 /// A world of either dimension.
 pub enum AnyWorld {
@@ -213,5 +217,55 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         }
     }
     world.warnings = warnings;
+    let probes = probes(scene, &world).map_err(|(f, m)| err(&f, m))?;
+    world.set_probes(probes);
     Ok(world)
+}
+
+/// The scene's probes, their links resolved to bodies of `world`.
+fn probes<const D: usize>(scene: &Scene, world: &World<D>) -> Result<Vec<Probe>, (String, String)> {
+    let mut out = Vec::with_capacity(scene.probes.len());
+    for (i, p) in scene.probes.iter().enumerate() {
+        let (anchor, offset) = match (&p.body, &p.link) {
+            (Some(body), Some(link)) => {
+                let rig = world.bodies.rigs.iter().find(|r| &r.name == body);
+                let names = [
+                    ros_name(link),
+                    format!("{}_{}", ros_name(body), ros_name(link)),
+                ];
+                let name = rig.and_then(|r| {
+                    r.links
+                        .iter()
+                        .map(|l| &l.0)
+                        .find(|n| names.contains(n))
+                        .cloned()
+                });
+                let Some(name) = name else {
+                    return Err((
+                        format!("probes[{i}].link"),
+                        format!("body '{body}' has no link named '{link}'"),
+                    ));
+                };
+                let Some(k) = world.bodies.list.iter().position(|b| b.name == name) else {
+                    return Err((
+                        format!("probes[{i}].link"),
+                        format!("link '{link}' of body '{body}' is not in the fluid (fluid: false), so a probe on it has nothing to read"),
+                    ));
+                };
+                let v = &p.position;
+                (ProbeAnchor::Link(k), Vector3::new(v[0], v[1], v[2]))
+            }
+            _ => {
+                let v = scene.vector(&p.position).expect("validated vector");
+                let x: Vect<D> = Vect::<D>::from_fn(|k, _| v[k] as Real);
+                (ProbeAnchor::Tank, from_sim::<D>(&x))
+            }
+        };
+        out.push(Probe {
+            name: p.name.clone(),
+            anchor,
+            offset,
+        });
+    }
+    Ok(out)
 }

@@ -40,6 +40,29 @@ pub struct Scene {
     /// A relaxation zone that holds a periodic stream at a set velocity; absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drive: Option<DriveSection>,
+    /// Pressure probes on tank faces or links (`sim::probes`); none: no cost.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<ProbeSection>,
+    /// The pressure above the free surface, Pa: what a probe's absolute reading adds to its
+    /// gauge pressure (sensor_msgs/FluidPressure is absolute).
+    #[serde(default = "standard_atmosphere")]
+    pub ambient_pressure: f64,
+}
+
+/// A pressure probe: a point on a tank face (`position` in the world frame, [x, z] or [x, y, z]
+/// in 2D), or on a link (`body` and `link` given, `position` [x, y, z] in the link frame),
+/// moving with it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSection {
+    /// Its topic is `~/probes/<name>/pressure` and its frame `probe_<name>`.
+    pub name: String,
+    pub position: Vec<f64>,
+    /// The scene body (`bodies[].name`) and the URDF link the probe sits on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link: Option<String>,
 }
 
 /// Flow drive: a uniform acceleration of the fluid that gives back the momentum the solids take
@@ -416,6 +439,9 @@ fn default_gravity() -> Vec<f64> {
 fn one() -> f64 {
     1.0
 }
+fn standard_atmosphere() -> f64 {
+    101_325.0
+}
 fn water_density() -> f64 {
     1000.0
 }
@@ -651,6 +677,85 @@ impl Scene {
         if let Some(t) = &self.turbulence {
             t.validate(self.support())
                 .map_err(|(f, m)| (format!("turbulence.{f}"), m))?;
+        }
+        if !(self.ambient_pressure.is_finite() && self.ambient_pressure >= 0.0) {
+            return e("ambient_pressure", "must be ≥ 0 (Pa)");
+        }
+        self.validate_probes(&lo, &hi)
+    }
+
+    fn validate_probes(&self, lo: &[f64], hi: &[f64]) -> Result<(), (String, String)> {
+        let mut names = std::collections::BTreeSet::new();
+        for (i, p) in self.probes.iter().enumerate() {
+            let f = |s: &str| format!("probes[{i}].{s}");
+            let ok_name = p
+                .name
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_alphabetic())
+                && p.name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_');
+            if !ok_name {
+                return Err((
+                    f("name"),
+                    format!(
+                        "'{}' must start with a letter and hold only letters, digits and '_' (it names a topic and a frame)",
+                        p.name
+                    ),
+                ));
+            }
+            if !names.insert(p.name.as_str()) {
+                return Err((f("name"), format!("'{}' is used twice", p.name)));
+            }
+            if p.position.iter().any(|c| !c.is_finite()) {
+                return Err((f("position"), "must be finite".into()));
+            }
+            match (&p.body, &p.link) {
+                (Some(b), Some(_)) => {
+                    if !self.bodies.iter().any(|s| &s.name == b) {
+                        return Err((f("body"), format!("no body named '{b}' in bodies")));
+                    }
+                    if p.position.len() != 3 {
+                        return Err((f("position"), "must be [x, y, z] in the link frame".into()));
+                    }
+                }
+                (None, None) => {
+                    let Some(x) = self.vector(&p.position) else {
+                        return Err((f("position"), self.vector_shape().into()));
+                    };
+                    // Distance to the nearest wall face, inside the tank's box.
+                    let tol = 0.5 * self.fluid.spacing;
+                    let inside = (0..x.len()).all(|k| x[k] >= lo[k] - tol && x[k] <= hi[k] + tol);
+                    let walls: Vec<usize> = (0..x.len())
+                        .filter(|&k| {
+                            !self
+                                .tank
+                                .periodic
+                                .iter()
+                                .any(|a| self.axis_index(a) == Some(k))
+                        })
+                        .collect();
+                    let gap = walls
+                        .iter()
+                        .map(|&k| (x[k] - lo[k]).abs().min((x[k] - hi[k]).abs()))
+                        .fold(f64::INFINITY, f64::min);
+                    if !inside || gap > tol {
+                        return Err((
+                            f("position"),
+                            format!(
+                                "a tank probe must lie on a tank face (within r0/2 = {tol} m); this point is {gap:.4} m from the nearest face"
+                            ),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err((
+                        f(if p.body.is_some() { "link" } else { "body" }),
+                        "a probe on a link needs both body and link".into(),
+                    ))
+                }
+            }
         }
         Ok(())
     }

@@ -20,6 +20,7 @@ pub mod neighbours;
 pub mod pairs;
 pub mod params;
 pub mod pressure;
+pub mod probes;
 pub mod reduce;
 pub mod rig;
 pub mod sampling;

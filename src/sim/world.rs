@@ -18,6 +18,7 @@ use super::pressure::gradient_correction::GradientCorrection;
 use super::pressure::pcisph::lattice_w_sum;
 use super::pressure::solver::PressureSolver;
 use super::pressure::Method;
+use super::probes::{gauge_pressure, Probe};
 use super::stats::StepStats;
 use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence};
@@ -58,6 +59,9 @@ pub struct World<const D: usize> {
     /// What the set-up warns about (thin parts, open meshes), for the user to see.
     pub warnings: Vec<String>,
     pub last: StepStats,
+    /// Pressure probes, and each one's gauge pressure in the last step, Pa (0: dry).
+    probes: Vec<Probe>,
+    probe_gauge: Vec<f64>,
     /// Force of the flow drive on the fluid in the last step, per unit depth in 2D.
     drive_force: [f64; D],
     /// The fluid's force on the solids (bodies, and walls when their forces are on) in the last
@@ -144,6 +148,8 @@ impl<const D: usize> World<D> {
             removed_at_spawn: removed,
             warnings: Vec::new(),
             last: StepStats::default(),
+            probes: Vec::new(),
+            probe_gauge: Vec::new(),
             drive_force: [0.0; D],
             solid_force: Vect::zeros(),
             pairs,
@@ -244,6 +250,29 @@ impl<const D: usize> World<D> {
             .map(|_| self.drive_force.map(|c| c * s))
     }
 
+    /// Sets the pressure probes; they read the current pressure field at once.
+    pub fn set_probes(&mut self, probes: Vec<Probe>) {
+        self.probes = probes;
+        self.read_probes(&mut StepStats::default());
+    }
+
+    pub fn probes(&self) -> &[Probe] {
+        &self.probes
+    }
+
+    /// Gauge pressure at each probe in the last step, Pa (0 where it is dry), in `probes` order.
+    pub fn probe_pressures(&self) -> &[f64] {
+        &self.probe_gauge
+    }
+
+    /// Where each probe is now, world frame, m.
+    pub fn probe_positions(&self) -> Vec<nalgebra::Vector3<f64>> {
+        self.probes
+            .iter()
+            .map(|p| p.position(&self.bodies.list))
+            .collect()
+    }
+
     /// Total fluid mass, kg (2D: × depth_2d).
     pub fn fluid_mass(&self) -> f64 {
         self.fluid.mass as f64 * self.fluid.len() as f64 * self.depth_scale()
@@ -263,6 +292,7 @@ impl<const D: usize> World<D> {
         self.non_pressure_forces(dt, &mut st);
         self.solve_pressure(dt, &mut st);
         self.reactions_and_wrenches(dt, &mut st);
+        self.read_probes(&mut st);
         self.turbulence_stages(dt, &mut st);
         let finite = self.integrate(dt, &mut st);
         self.advance_bodies(dt, &mut st);
@@ -428,6 +458,25 @@ impl<const D: usize> World<D> {
         if !self.bodies.is_empty() {
             self.bodies.wrenches(&self.walls, depth);
         }
+        st.coupling_ms += ms(t0);
+    }
+
+    /// Each pressure probe reads the step's pressure field at its point (`probes`), at the
+    /// positions the solve balanced. Timed as coupling; a scene without probes skips it.
+    fn read_probes(&mut self, st: &mut StepStats) {
+        if self.probes.is_empty() {
+            return;
+        }
+        let t0 = Instant::now();
+        self.probe_gauge = self
+            .probes
+            .iter()
+            .map(|p| {
+                let x = to_sim::<D>(&p.position(&self.bodies.list));
+                let (k, dom, g) = (&self.kernel, &self.domain, &self.params.gravity);
+                gauge_pressure(&x, &self.fluid, k, dom, g, self.params.background_pressure)
+            })
+            .collect();
         st.coupling_ms += ms(t0);
     }
 

@@ -35,6 +35,7 @@ class Tally:
         self.counts = {}
         self.cloud = None
         self.wrench_frames = {}
+        self.probes = {}
 
     def add(self, topic, msg):
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -48,12 +49,15 @@ class Tally:
             }
         if topic.endswith("/wrench"):
             self.wrench_frames[topic] = msg.header.frame_id
+        if topic.endswith("/pressure"):
+            self.probes[topic] = {"frame_id": msg.header.frame_id, "fluid_pressure": float(msg.fluid_pressure)}
 
     def json(self):
         return {
             "counts": self.counts,
             "cloud": self.cloud,
             "wrench_frames": self.wrench_frames,
+            "probes": self.probes,
         }
 
 

@@ -119,6 +119,14 @@ class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped
 
 @final
 @dataclass
+class FluidPressure(IdlStruct, typename="sensor_msgs::msg::dds_::FluidPressure_"):
+    header: Header
+    fluid_pressure: float64
+    variance: float64
+
+
+@final
+@dataclass
 class Transform(IdlStruct, typename="geometry_msgs::msg::dds_::Transform_"):
     translation: Vector3
     rotation: Quaternion
@@ -187,6 +195,7 @@ def main():
 
     points = DataReader(dp, topic(NODE + "/points", PointCloud2), qos=BEST_EFFORT)
     wrench = DataReader(dp, topic(NODE + "/upper_arm/wrench", WrenchStamped), qos=RELIABLE)
+    probe = DataReader(dp, topic(NODE + "/probes/floor/pressure", FluidPressure), qos=RELIABLE)
     tf = DataReader(dp, topic("/tf", TFMessage), qos=RELIABLE)
     clock = DataReader(dp, topic("/clock", Clock), qos=BEST_EFFORT)
     solid = DataReader(dp, topic(NODE + "/solid_points", PointCloud2), qos=BEST_EFFORT)
@@ -195,7 +204,7 @@ def main():
     js_pub = DataWriter(dp, topic("/joint_states", JointState), qos=RELIABLE)
     pose_pub = DataWriter(dp, topic(NODE + "/base/pose", PoseStamped), qos=RELIABLE)
 
-    state = {"clouds": [], "wrenches": [], "tf": {}, "clock": [], "solid": None, "static": None, "urdf": None}
+    state = {"clouds": [], "wrenches": [], "probe": [], "tf": {}, "clock": [], "solid": None, "static": None, "urdf": None}
 
     def pump(seconds, sim=True):
         """Receives for `seconds` of simulated time (/clock), or of wall time when sim is False;
@@ -210,6 +219,9 @@ def main():
                 state["clouds"] = state["clouds"][-2:]
             for m in wrench.take(N=100):
                 state["wrenches"].append(m)
+            for m in probe.take(N=100):
+                state["probe"].append(m)
+                state["probe"] = state["probe"][-50:]
             for m in tf.take(N=100):
                 for t in m.transforms:
                     state["tf"][t.child_frame_id] = t
@@ -227,12 +239,13 @@ def main():
     # 1. Outputs arrive and decode.
     deadline = time.time() + 30
     while time.time() < deadline and not (
-        state["clouds"] and state["wrenches"] and "upper_arm" in state["tf"] and len(state["clock"]) > 5
+        state["clouds"] and state["wrenches"] and state["probe"] and "upper_arm" in state["tf"] and len(state["clock"]) > 5
         and state["solid"] is not None and state["static"] is not None and state["urdf"] is not None
     ):
         pump(0.2, sim=False)
     check(bool(state["clouds"]), "received ~/points")
     check(bool(state["wrenches"]), "received ~/upper_arm/wrench")
+    check(bool(state["probe"]), "received ~/probes/floor/pressure")
     check("upper_arm" in state["tf"], "received /tf with child upper_arm")
     check(len(state["clock"]) > 5, "received /clock")
     check(state["solid"] is not None, "received ~/solid_points")
@@ -257,9 +270,21 @@ def main():
     check(800 < sum(dens) / len(dens) < 1100, f"mean density {sum(dens) / len(dens):.1f}")
     sp = list(struct.iter_unpack("<7fI", bytes(state["solid"].data)))
     check(len(sp) > 100 and all(p[7] == 3 for p in sp), f"{len(sp)} solid points, kind 3")
-    st = [t.child_frame_id for t in state["static"].transforms]
-    check("tank" in st and all(t.header.frame_id == "world" for t in state["static"].transforms),
-          f"/tf_static in one message: {st}")
+    st = {t.child_frame_id: t for t in state["static"].transforms}
+    parents = {k: t.header.frame_id for k, t in st.items()}
+    check("tank" in st and all(p == "world" for k, p in parents.items() if not k.startswith("probe_")),
+          f"/tf_static in one message: {parents}")
+    # Probe frames hang from their link (moved by /tf) or from the tank.
+    check(parents.get("probe_floor") == "tank" and parents.get("probe_forearm") == "forearm",
+          f"probe frames on /tf_static: {parents}")
+    off = st["probe_forearm"].transform.translation if "probe_forearm" in st else None
+    check(off is not None and abs(off.x - 0.075) < 1e-9 and abs(off.z + 0.015) < 1e-9,
+          "probe_forearm sits at (0.075, 0, -0.015) in the forearm frame")
+    p = state["probe"][-1]
+    gauge = p.fluid_pressure - 101325.0
+    check(p.header.frame_id == "probe_floor" and p.variance == 0.0, f"probe frame_id '{p.header.frame_id}'")
+    # The floor under 0.3 m of water: rho0 g d = 2943 Pa, give or take the arm's waves.
+    check(2000.0 < gauge < 4000.0, f"floor probe reads {p.fluid_pressure:.1f} Pa absolute (gauge {gauge:.1f})")
     w = state["wrenches"][-1]
     check(w.header.frame_id == "upper_arm", f"wrench frame_id '{w.header.frame_id}'")
     vals = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z]

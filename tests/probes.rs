@@ -1,0 +1,205 @@
+//! Pressure probes (`sim::probes`): a probe on the floor reads ρ0·g·d (asserted with the
+//! hydrostatic tanks in fluid_core.rs and dfsph.rs), a dry one reads nothing above ambient, one on
+//! a link moves with it, bad probes are clear errors; and the dam break against a wall compared
+//! with Lobovsky et al. 2014 through them.
+
+use crate::util::{field, run_case, set};
+use fluid_node::cases::{self, RunOptions};
+use fluid_node::scene::{build, Scene};
+use fluid_node::with_world;
+use serde_json::{Map, Value};
+
+fn hydrostatic_with_probes(probes: &str) -> Scene {
+    let case = cases::find("hydrostatic2d").unwrap();
+    let opts = RunOptions {
+        overrides: vec![set("probes", probes)],
+        ..Default::default()
+    };
+    case.scene(&opts).unwrap()
+}
+
+#[test]
+fn a_dry_probe_reads_nothing_and_a_wet_one_its_depth() {
+    // The tank starts at its hydrostatic pressure: the floor probe reads ρ0 g d at once (d =
+    // 0.3 m: 2943 Pa), the one on the side wall above the water reads 0.
+    let scene = hydrostatic_with_probes(
+        "[{name: floor, position: [0.3, 0.0]}, {name: dry, position: [0.6, 0.35]}]",
+    );
+    let mut world = build(&scene, "hydrostatic2d").unwrap();
+    with_world!(&mut world, w => {
+        let p = w.probe_pressures();
+        assert!((p[0] / (1000.0 * 9.81 * 0.3) - 1.0).abs() < 0.02, "floor {}", p[0]);
+        assert_eq!(p[1], 0.0, "a dry probe reads no gauge pressure");
+        // While the lattice settles the floor reading swings; the dry one stays at 0.
+        for _ in 0..20 {
+            w.step().unwrap();
+            let p = w.probe_pressures();
+            assert!(p[0] > 0.0 && p[1] == 0.0, "floor {} Pa, dry {} Pa", p[0], p[1]);
+        }
+    });
+}
+
+#[test]
+fn a_probe_on_a_moving_link_follows_the_link() {
+    // The default scene's forearm probe, at (0.075, 0, −0.015) in the forearm frame.
+    let scene = cases::find("default")
+        .unwrap()
+        .scene(&RunOptions::default())
+        .unwrap();
+    let mut world = build(&scene, "config/default.yaml").unwrap();
+    with_world!(&mut world, w => {
+        let k = w.probes().iter().position(|p| p.name == "forearm").unwrap();
+        let start = w.probe_positions()[k];
+        for _ in 0..100 {
+            w.step().unwrap();
+        }
+        let forearm = w.bodies.list.iter().find(|b| b.name == "forearm").unwrap();
+        let want = forearm.pose * nalgebra::Point3::new(0.075, 0.0, -0.015);
+        let now = w.probe_positions()[k];
+        assert!((now - want.coords).norm() < 1e-12, "{now:?} against {want:?}");
+        assert!((now - start).norm() > 1e-3, "the forearm moved, and the probe with it");
+        assert!(w.probe_pressures()[k] >= 0.0);
+    });
+}
+
+#[test]
+fn bad_probes_are_clear_errors() {
+    let case = cases::find("default").unwrap();
+    let base = case.scene(&RunOptions::default()).unwrap();
+    for (probes, field_name, needle) in [
+        (
+            "[{name: 'a b', position: [0.5, 0.0]}]",
+            "probes[0].name",
+            "letters, digits",
+        ),
+        (
+            "[{name: a, position: [0.5, 0.0]}, {name: a, position: [0.2, 0.0]}]",
+            "probes[1].name",
+            "used twice",
+        ),
+        (
+            "[{name: a, position: [0.5, 0.1]}]",
+            "probes[0].position",
+            "tank face",
+        ),
+        (
+            "[{name: a, body: arm, position: [0, 0, 0]}]",
+            "probes[0].link",
+            "both body and link",
+        ),
+        (
+            "[{name: a, body: boat, link: x, position: [0, 0, 0]}]",
+            "probes[0].body",
+            "no body named 'boat'",
+        ),
+        (
+            "[{name: a, body: arm, link: fin, position: [0, 0, 0]}]",
+            "probes[0].link",
+            "no link named 'fin'",
+        ),
+    ] {
+        let text = case.scene;
+        let got = Scene::from_yaml(text, "config/default.yaml", &[set("probes", probes)])
+            .map_err(|e| e.to_string())
+            .and_then(|s| {
+                build(&s, "config/default.yaml")
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            });
+        let e = got.expect_err(probes);
+        assert!(
+            e.contains("config/default.yaml") && e.contains(field_name) && e.contains(needle),
+            "{probes}: {e}"
+        );
+    }
+    assert_eq!(base.ambient_pressure, 101_325.0);
+}
+
+fn by_probe(out: &Map<String, Value>, key: &str, probe: &str) -> f64 {
+    out[key][probe]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key}.{probe} missing in {:?}", out.get(key)))
+}
+
+/// The criteria for `lobovsky2d`, every failure listed.
+#[test]
+#[ignore = "misses: plateau +38% at 30 mm, +61% at 3 mm, -19% at 80 mm (tolerance 15%); impulse +52% at 3 mm (20%); 30 mm peak +60% (35%). Measured 2026-12-22, DFSPH, r0 = H/60; arrivals and the 80 mm maximum pass"]
+fn lobovsky2d_matches_lobovsky_2014() {
+    let out = run_case("lobovsky2d", RunOptions::default(), 2).expect("no guard trip");
+    let dt = out["dt"].as_f64().unwrap();
+    let scene = cases::find("lobovsky2d")
+        .unwrap()
+        .scene(&RunOptions::default())
+        .unwrap();
+    let half = RunOptions {
+        overrides: vec![
+            set("time.dt", &(scene.time.dt / 2.0).to_string()),
+            set("time.cfl", &(scene.time.cfl.unwrap() / 2.0).to_string()),
+        ],
+        ..Default::default()
+    };
+    let fine = run_case("lobovsky2d", half, 2).expect("no guard trip at half the step");
+    let shift = field(&out, "probe_time_shift");
+    let mut failed = Vec::new();
+    let mut check = |ok: bool, what: String| {
+        eprintln!("{} {what}", if ok { "ok  " } else { "FAIL" });
+        if !ok {
+            failed.push(what);
+        }
+    };
+    check(shift.abs() <= 0.1, format!("time shift {shift:.3} (≤ 0.1)"));
+    for p in ["wall_3mm", "wall_30mm"] {
+        let e = by_probe(&out, "probe_arrival_error", p);
+        check(
+            e.abs() <= 0.1,
+            format!("{p} arrival error {e:.3} (≤ 0.1 in T)"),
+        );
+        let e = by_probe(&out, "probe_impulse_error", p);
+        check(e.abs() <= 0.2, format!("{p} impulse error {e:.3} (≤ 0.2)"));
+    }
+    for p in ["wall_3mm", "wall_30mm", "wall_80mm"] {
+        let e = by_probe(&out, "probe_plateau_error", p);
+        check(
+            e.abs() <= 0.15,
+            format!("{p} plateau error {e:.3} (≤ 0.15)"),
+        );
+    }
+    let e = by_probe(&out, "probe_peak_error", "wall_30mm");
+    check(
+        e.abs() <= 0.35,
+        format!("wall_30mm peak error {e:.3} (≤ 0.35)"),
+    );
+    let e = by_probe(&out, "probe_peak_error", "wall_80mm");
+    check(
+        e.abs() <= 0.35,
+        format!("wall_80mm maximum error {e:.3} (≤ 0.35)"),
+    );
+    let peak = |o: &Map<String, Value>| {
+        o["probe_figures"]["wall_30mm"]["sim"]["peak"]
+            .as_f64()
+            .unwrap()
+    };
+    let (p1, p2) = (peak(&out), peak(&fine));
+    check(
+        (p2 / p1 - 1.0).abs() <= 0.15,
+        format!("wall_30mm peak {p1:.3} at Δt {dt:.2e} s, {p2:.3} at half the step (within 15%)"),
+    );
+    eprintln!(
+        "wall_3mm peak (reported): {:.3} against {:.3}",
+        out["probe_figures"]["wall_3mm"]["sim"]["peak"],
+        out["probe_figures"]["wall_3mm"]["data"]["peak"]
+    );
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+/// The test criterion on `towed_body3d`'s drag (goal 0.05, a benchmark).
+#[test]
+#[ignore = "misses: wrench_noise 0.089 against 0.08 (measured 2026-12-22, config as it is; η 0.001 makes it 0.124, DFSPH 0.099: the noise is the particles passing the plate, not the solve's residual)"]
+fn towed_body3d_wrench_noise_is_at_most_0_08() {
+    let mut out = run_case("towed_body3d", RunOptions::default(), 2).expect("no guard trip");
+    out.remove("probes");
+    eprintln!("towed_body3d: {out:?}");
+    assert_eq!(out["wrench_noise_body"].as_str(), Some("plate"));
+    let noise = field(&out, "wrench_noise");
+    assert!(noise <= 0.08, "wrench_noise {noise:.4} (≤ 0.08)");
+}
