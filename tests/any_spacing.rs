@@ -7,9 +7,14 @@ use crate::util::set;
 use fluid_node::scene::{build, build_dim, embedded, Scene, SceneError};
 use fluid_node::sim::World;
 
-/// The embedded default scene without its arm and without turbulence, with `extra` overrides.
+/// The embedded default scene without its arm (and the probe on it) and without turbulence,
+/// with `extra` overrides.
 fn default_tank(extra: &[(&str, &str)]) -> Result<Scene, SceneError> {
-    let mut over = vec![set("bodies", "[]"), set("turbulence.enabled", "false")];
+    let mut over = vec![
+        set("bodies", "[]"),
+        set("probes", "[]"),
+        set("turbulence.enabled", "false"),
+    ];
     over.extend(extra.iter().map(|(k, v)| set(k, v)));
     Scene::from_yaml(embedded::DEFAULT_SCENE, "config/default.yaml", &over)
 }

@@ -3,7 +3,8 @@
 
 use crate::util::{field, pool, run_case, set};
 use fluid_node::analysis::reference::{
-    two_columns, CYLINDER_LITERATURE_CSV, MARTIN_MOYCE_FRONT_CSV, MARTIN_MOYCE_HEIGHT_CSV,
+    two_columns, CYLINDER_LITERATURE_CSV, LOBOVSKY_WALL_PRESSURE_CSV, MARTIN_MOYCE_FRONT_CSV,
+    MARTIN_MOYCE_HEIGHT_CSV,
 };
 use fluid_node::cases::{self, RunOptions};
 use fluid_node::scene::build;
@@ -158,29 +159,45 @@ fn dam_break_2d_surge_front_within_ten_percent() {
 
 #[test]
 fn reference_copies_match_shared_reference() {
-    // The binary carries copies of the Martin & Moyce tables and the cylinder literature; they
-    // must equal the originals in the project's shared reference folder, which sits beside the
-    // checkout (a missing original is a failure, not a skip).
+    // The binary carries copies of the Martin & Moyce tables, the cylinder literature and the
+    // Lobovsky wall pressures; they must equal the originals in the project's shared reference
+    // folder, which sits beside the checkout (a missing original is a failure, not a skip).
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
-    for (file, copy) in [
+    // The Martin & Moyce copies carry their own headers: their numbers must match; the others
+    // are byte-for-byte copies.
+    for (file, copy, numbers_only) in [
         (
             "dambreak_martin_moyce_1952_surge_front.csv",
             MARTIN_MOYCE_FRONT_CSV,
+            true,
         ),
         (
             "dambreak_martin_moyce_1952_column_height.csv",
             MARTIN_MOYCE_HEIGHT_CSV,
+            true,
+        ),
+        (
+            "cylinder_circular_2d_numerical_literature.csv",
+            CYLINDER_LITERATURE_CSV,
+            false,
+        ),
+        (
+            "dambreak_lobovsky_2014_wall_pressure.csv",
+            LOBOVSKY_WALL_PRESSURE_CSV,
+            false,
         ),
     ] {
         let original = std::fs::read_to_string(dir.join(file))
             .unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()));
-        assert_eq!(two_columns(&original), two_columns(copy), "{file}");
-        assert!(two_columns(copy).len() >= 15, "{file} parsed");
+        if numbers_only {
+            assert_eq!(two_columns(&original), two_columns(copy), "{file}");
+            assert!(two_columns(copy).len() >= 15, "{file} parsed");
+        } else {
+            assert_eq!(original, copy, "{file}");
+        }
     }
-    let file = "cylinder_circular_2d_numerical_literature.csv";
-    let original = std::fs::read_to_string(dir.join(file))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()));
-    assert_eq!(original, CYLINDER_LITERATURE_CSV, "{file}");
+    // The copy parses into its three sensors (an unparsable copy is a failure).
+    fluid_node::analysis::lobovsky::reference().unwrap();
 }
 
 #[test]

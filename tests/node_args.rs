@@ -300,6 +300,8 @@ fn node_args_every_node_parameter_sets_its_field() {
         "-p",
         "wrench_rate:=100",
         "-p",
+        "wrench_lowpass_hz:=12.5",
+        "-p",
         "cloud_decimation:=4",
         "-p",
         "pose_speed_limit:=0.5",
@@ -338,6 +340,7 @@ fn node_args_every_node_parameter_sets_its_field() {
     assert_eq!(c.cloud_rate, 10.0);
     assert_eq!(c.tf_rate, 25.5);
     assert_eq!(c.wrench_rate, 100.0);
+    assert_eq!(c.wrench_lowpass_hz, 12.5);
     assert_eq!(c.cloud_decimation, 4);
     assert_eq!(c.pose_speed_limit, 0.5);
     assert!(!c.publish_tf);
@@ -652,6 +655,7 @@ fn node_args_parameter_services_view() {
             "cloud_rate",
             "tf_rate",
             "wrench_rate",
+            "wrench_lowpass_hz",
             "cloud_decimation",
             "pose_speed_limit",
             "publish_tf"

@@ -200,6 +200,14 @@ fn foxglove_client_decodes_the_cloud_and_a_wrench() {
             "/fluid_node/blade/wrench",
             "geometry_msgs/msg/WrenchStamped",
         ),
+        (
+            "/fluid_node/probes/floor/pressure",
+            "sensor_msgs/msg/FluidPressure",
+        ),
+        (
+            "/fluid_node/probes/forearm/pressure",
+            "sensor_msgs/msg/FluidPressure",
+        ),
     ]
     .iter()
     .map(|(a, b)| (a.to_string(), b.to_string()))

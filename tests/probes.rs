@@ -3,7 +3,7 @@
 //! a link moves with it, bad probes are clear errors; and the dam break against a wall compared
 //! with Lobovsky et al. 2014 through them.
 
-use crate::util::{field, run_case, set};
+use crate::util::{field, pool, run_case, set};
 use fluid_node::cases::{self, RunOptions};
 use fluid_node::scene::{build, Scene};
 use fluid_node::with_world;
@@ -60,6 +60,33 @@ fn a_probe_on_a_moving_link_follows_the_link() {
         assert!((now - start).norm() > 1e-3, "the forearm moved, and the probe with it");
         assert!(w.probe_pressures()[k] >= 0.0);
     });
+}
+
+#[test]
+fn probe_readings_are_identical_on_one_and_two_threads() {
+    let scene = cases::find("default")
+        .unwrap()
+        .scene(&RunOptions::default())
+        .unwrap();
+    let run = |threads: usize| {
+        pool(threads).install(|| {
+            let mut world = build(&scene, "config/default.yaml").unwrap();
+            with_world!(&mut world, w => {
+                let mut out = Vec::new();
+                for _ in 0..30 {
+                    w.step().unwrap();
+                    out.extend(w.probe_pressures().iter().map(|p| p.to_bits()));
+                }
+                out
+            })
+        })
+    };
+    let one = run(1);
+    assert!(
+        one.iter().any(|&b| f64::from_bits(b) > 1000.0),
+        "the floor probe is wet"
+    );
+    assert_eq!(one, run(2));
 }
 
 #[test]
@@ -123,7 +150,7 @@ fn by_probe(out: &Map<String, Value>, key: &str, probe: &str) -> f64 {
 
 /// The criteria for `lobovsky2d`, every failure listed.
 #[test]
-#[ignore = "misses: plateau +38% at 30 mm, +61% at 3 mm, -19% at 80 mm (tolerance 15%); impulse +52% at 3 mm (20%); 30 mm peak +60% (35%). Measured 2026-12-22, DFSPH, r0 = H/60; arrivals and the 80 mm maximum pass"]
+#[ignore = "misses: plateau +60% at 3 mm, +38% at 30 mm, -19% at 80 mm (tolerance 15%); impulse +52% at 3 mm (20%); 30 mm peak +60% (35%), and +49% more at half the step (15%). Measured 2026-12-22, DFSPH, r0 = H/60; the shift, the arrivals and the 80 mm maximum pass"]
 fn lobovsky2d_matches_lobovsky_2014() {
     let out = run_case("lobovsky2d", RunOptions::default(), 2).expect("no guard trip");
     let dt = out["dt"].as_f64().unwrap();
@@ -194,7 +221,7 @@ fn lobovsky2d_matches_lobovsky_2014() {
 
 /// The test criterion on `towed_body3d`'s drag (goal 0.05, a benchmark).
 #[test]
-#[ignore = "misses: wrench_noise 0.089 against 0.08 (measured 2026-12-22, config as it is; η 0.001 makes it 0.124, DFSPH 0.099: the noise is the particles passing the plate, not the solve's residual)"]
+#[ignore = "misses: wrench_noise 0.089 against 0.08 (measured 2026-12-22, config as it is; η 0.001 makes it 0.124, DFSPH 0.099; a ringing at 50-67 Hz whatever η, cause not found)"]
 fn towed_body3d_wrench_noise_is_at_most_0_08() {
     let mut out = run_case("towed_body3d", RunOptions::default(), 2).expect("no guard trip");
     out.remove("probes");

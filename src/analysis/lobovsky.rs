@@ -171,9 +171,15 @@ pub struct Comparison {
 }
 
 /// Compares simulated probe curves (name, height above the floor in m, curve in T and P) with
-/// the sensor at the same height.
+/// the sensor at the same height; probes at no sensor's height are left out, and none at any is
+/// an error.
 pub fn compare(probes: &[(String, f64, Curve)]) -> Result<Comparison, String> {
     let data = reference()?;
+    let at_sensor = |z: f64| data.iter().any(|(s, _)| (s - z).abs() < 1e-4);
+    let probes: Vec<&(String, f64, Curve)> = probes.iter().filter(|p| at_sensor(p.1)).collect();
+    if probes.is_empty() {
+        return Err("no probe sits at a Lobovsky sensor's height (3, 30 or 80 mm)".into());
+    }
     let sensor = |z: f64| {
         data.iter()
             .find(|(s, _)| (s - z).abs() < 1e-4)

@@ -346,48 +346,49 @@ impl Bridge {
             "String",
             latched(),
         )?;
-        let mut wrenches = Vec::new();
-        for l in &o.wrench_links {
-            let topic = resolve(&format!("~/{l}/wrench"));
-            reg(
-                &topic,
-                "geometry_msgs",
-                "WrenchStamped",
-                true,
-                false,
-                10,
-                true,
-            );
-            let p = publisher(
-                &mut node,
-                &topic,
-                "geometry_msgs",
-                "WrenchStamped",
-                reliable(10),
-            )?;
-            wrenches.push((topic, p));
-        }
-        let mut probes = Vec::new();
-        for name in &o.probes {
-            let topic = resolve(&format!("~/probes/{name}/pressure"));
-            reg(
-                &topic,
-                "sensor_msgs",
-                "FluidPressure",
-                true,
-                false,
-                10,
-                true,
-            );
-            let p = publisher(
-                &mut node,
-                &topic,
-                "sensor_msgs",
-                "FluidPressure",
-                reliable(10),
-            )?;
-            probes.push((topic, p));
-        }
+        // One reliable output per link (its wrench) and per probe (its pressure).
+        let mut outputs = |topics: Vec<String>, pkg: &str, ty: &str| {
+            topics
+                .iter()
+                .for_each(|t| reg(t, pkg, ty, true, false, 10, true));
+            topics
+        };
+        let wrench_topics = outputs(
+            o.wrench_links
+                .iter()
+                .map(|l| resolve(&format!("~/{l}/wrench")))
+                .collect(),
+            "geometry_msgs",
+            "WrenchStamped",
+        );
+        let probe_topics = outputs(
+            o.probes
+                .iter()
+                .map(|n| resolve(&format!("~/probes/{n}/pressure")))
+                .collect(),
+            "sensor_msgs",
+            "FluidPressure",
+        );
+        let wrenches = wrench_topics
+            .into_iter()
+            .map(|t| {
+                let p = publisher(
+                    &mut node,
+                    &t,
+                    "geometry_msgs",
+                    "WrenchStamped",
+                    reliable(10),
+                )?;
+                Ok((t, p))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let probes = probe_topics
+            .into_iter()
+            .map(|t| {
+                let p = publisher(&mut node, &t, "sensor_msgs", "FluidPressure", reliable(10))?;
+                Ok((t, p))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
         // Inputs are recorded as received; a bag replays them reliably.
