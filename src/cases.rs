@@ -5,9 +5,11 @@
 use crate::analysis::bodies::{BuoyancyAverager, LeakTracker};
 use crate::analysis::{cylinder, dambreak, hydrostatic, lobovsky, turbulence, wrench};
 use crate::scene::{build, Scene};
+use crate::sim::axes::from_sim;
 use crate::sim::pressure::Method;
-use crate::sim::{StepStats, World};
+use crate::sim::{Real, StepStats, Vect, World};
 use crate::with_world;
+use nalgebra::Vector3;
 use serde_json::{json, Map, Value};
 use std::time::Instant;
 
@@ -310,7 +312,7 @@ fn run_world<const D: usize>(
     let floor_probe = w.probes().iter().position(|p| p.name == "floor");
     // Each body's force along its motion, every step of the steady window (`wrench_noise`).
     let steady_from = case.steady_from.unwrap_or(0.5 * duration);
-    let still = drag_direction_at_rest(scene);
+    let still = drag_direction_at_rest(scene, w);
     let mut drag: Vec<Vec<f64>> = vec![Vec::new(); w.bodies.list.len()];
     let mut floor_gauge = (0.0, 0u64);
     if let (Measure::Leak, Some(l)) = (case.measure, &mut leak) {
@@ -548,23 +550,26 @@ fn mean_abs(s: &[f64]) -> f64 {
     (s.iter().sum::<f64>() / s.len().max(1) as f64).abs()
 }
 
-/// The direction `wrench_noise` reads the force of a body at rest along: the stream's (the
-/// drive's velocity, else the first fluid block's), else gravity's (a held body's static load).
-fn drag_direction_at_rest(scene: &Scene) -> nalgebra::Vector3<f64> {
-    let three = |v: &[f64]| match v.len() {
-        2 => nalgebra::Vector3::new(v[0], 0.0, v[1]),
-        _ => nalgebra::Vector3::new(v[0], v[1], v[2]),
+/// The stream the case's bodies sit in, world frame, m/s: the drive's target velocity, else the
+/// first fluid block's; zero without either.
+fn free_stream<const D: usize>(scene: &Scene) -> Vector3<f64> {
+    let v = match &scene.drive {
+        Some(d) => Some(&d.velocity),
+        None => scene.fluid_blocks[0].velocity.as_ref(),
     };
-    let stream = scene
-        .drive
-        .as_ref()
-        .map(|d| three(&d.velocity))
-        .or_else(|| scene.fluid_blocks[0].velocity.as_deref().map(three))
-        .filter(|v| v.norm() > 0.0);
-    stream
-        .unwrap_or_else(|| three(&scene.gravity))
+    v.and_then(|v| scene.vector(v))
+        .map_or(Vector3::zeros(), |v| {
+            from_sim::<D>(&Vect::<D>::from_fn(|k, _| v[k] as Real))
+        })
+}
+
+/// The direction `wrench_noise` reads the force of a body at rest along: the stream's, else
+/// gravity's (a held body's static load).
+fn drag_direction_at_rest<const D: usize>(scene: &Scene, w: &World<D>) -> Vector3<f64> {
+    free_stream::<D>(scene)
         .try_normalize(0.0)
-        .unwrap_or_else(nalgebra::Vector3::z)
+        .or_else(|| from_sim::<D>(&w.params.gravity).try_normalize(0.0))
+        .unwrap_or_else(Vector3::z)
 }
 
 /// The JSON fields of [`Measure::Lobovsky`]: the probes' curves in T and P (H the first fluid
@@ -636,14 +641,7 @@ fn cylinder_figures<const D: usize>(
     with_history: bool,
     out: &mut Map<String, Value>,
 ) {
-    let speed = |v: &Option<Vec<f64>>| {
-        v.as_ref()
-            .map_or(0.0, |v| v.iter().map(|c| c * c).sum::<f64>().sqrt())
-    };
-    let u = match &scene.drive {
-        Some(d) => speed(&Some(d.velocity.clone())),
-        None => speed(&scene.fluid_blocks[0].velocity),
-    };
+    let u = free_stream::<D>(scene).norm();
     let b = &w.bodies.list[0];
     let diameter = b.aabb.1.x - b.aabb.0.x;
     let flow = cylinder::Flow {

@@ -9,21 +9,25 @@ use fluid_node::scene::{build, Scene};
 use fluid_node::with_world;
 use serde_json::{Map, Value};
 
-fn hydrostatic_with_probes(probes: &str) -> Scene {
-    let case = cases::find("hydrostatic2d").unwrap();
+/// A case's scene with `overrides` (dotted key, YAML value).
+fn case_scene(case: &str, overrides: &[(&str, &str)]) -> Scene {
     let opts = RunOptions {
-        overrides: vec![set("probes", probes)],
+        overrides: overrides.iter().map(|(k, v)| set(k, v)).collect(),
         ..Default::default()
     };
-    case.scene(&opts).unwrap()
+    cases::find(case).unwrap().scene(&opts).unwrap()
 }
 
 #[test]
 fn a_dry_probe_reads_nothing_and_a_wet_one_its_depth() {
     // The tank starts at its hydrostatic pressure: the floor probe reads ρ0 g d at once (d =
     // 0.3 m: 2943 Pa), the one on the side wall above the water reads 0.
-    let scene = hydrostatic_with_probes(
-        "[{name: floor, position: [0.3, 0.0]}, {name: dry, position: [0.6, 0.35]}]",
+    let scene = case_scene(
+        "hydrostatic2d",
+        &[(
+            "probes",
+            "[{name: floor, position: [0.3, 0.0]}, {name: dry, position: [0.6, 0.35]}]",
+        )],
     );
     let mut world = build(&scene, "hydrostatic2d").unwrap();
     with_world!(&mut world, w => {
@@ -42,10 +46,7 @@ fn a_dry_probe_reads_nothing_and_a_wet_one_its_depth() {
 #[test]
 fn a_probe_on_a_moving_link_follows_the_link() {
     // The default scene's forearm probe, at (0.075, 0, −0.015) in the forearm frame.
-    let scene = cases::find("default")
-        .unwrap()
-        .scene(&RunOptions::default())
-        .unwrap();
+    let scene = case_scene("default", &[]);
     let mut world = build(&scene, "config/default.yaml").unwrap();
     with_world!(&mut world, w => {
         let k = w.probes().iter().position(|p| p.name == "forearm").unwrap();
@@ -64,10 +65,7 @@ fn a_probe_on_a_moving_link_follows_the_link() {
 
 #[test]
 fn probe_readings_are_identical_on_one_and_two_threads() {
-    let scene = cases::find("default")
-        .unwrap()
-        .scene(&RunOptions::default())
-        .unwrap();
+    let scene = case_scene("default", &[]);
     let run = |threads: usize| {
         pool(threads).install(|| {
             let mut world = build(&scene, "config/default.yaml").unwrap();

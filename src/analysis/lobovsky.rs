@@ -175,30 +175,30 @@ pub struct Comparison {
 /// an error.
 pub fn compare(probes: &[(String, f64, Curve)]) -> Result<Comparison, String> {
     let data = reference()?;
-    let at_sensor = |z: f64| data.iter().any(|(s, _)| (s - z).abs() < 1e-4);
-    let probes: Vec<&(String, f64, Curve)> = probes.iter().filter(|p| at_sensor(p.1)).collect();
-    if probes.is_empty() {
+    let same = |a: f64, b: f64| (a - b).abs() < 1e-4;
+    // Each probe with its sensor's figures.
+    let paired: Vec<(&(String, f64, Curve), Figures)> = probes
+        .iter()
+        .filter_map(|p| {
+            let (_, c) = data.iter().find(|(s, _)| same(*s, p.1))?;
+            Some((p, figures(c)))
+        })
+        .collect();
+    if paired.is_empty() {
         return Err("no probe sits at a Lobovsky sensor's height (3, 30 or 80 mm)".into());
     }
-    let sensor = |z: f64| {
-        data.iter()
-            .find(|(s, _)| (s - z).abs() < 1e-4)
-            .map(|(_, c)| c)
-            .ok_or_else(|| format!("no Lobovsky sensor at {z} m above the floor"))
-    };
-    let lags: Vec<f64> = probes
+    let lags: Vec<f64> = paired
         .iter()
-        .filter(|(_, z, _)| SHIFT_SENSORS.iter().any(|s| (s - z).abs() < 1e-4))
-        .map(|(_, z, c)| Ok(figures(sensor(*z)?).arrival - figures(c).arrival))
-        .collect::<Result<_, String>>()?;
+        .filter(|((_, z, _), _)| SHIFT_SENSORS.iter().any(|s| same(*s, *z)))
+        .map(|((_, _, c), d)| d.arrival - figures(c).arrival)
+        .collect();
     let shift = if lags.is_empty() {
         0.0
     } else {
         lags.iter().sum::<f64>() / lags.len() as f64
     };
     let mut out = Vec::new();
-    for (name, z, c) in probes {
-        let d = figures(sensor(*z)?);
+    for ((name, z, c), d) in paired {
         let s = figures(&c.shifted(shift));
         out.push(ProbeComparison {
             name: name.clone(),

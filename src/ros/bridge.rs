@@ -347,48 +347,34 @@ impl Bridge {
             latched(),
         )?;
         // One reliable output per link (its wrench) and per probe (its pressure).
-        let mut outputs = |topics: Vec<String>, pkg: &str, ty: &str| {
+        fn publishers<M: Message + serde::Serialize>(
+            node: &mut Node,
+            topics: Vec<String>,
+            (pkg, ty): (&str, &str),
+        ) -> anyhow::Result<Vec<(String, Publisher<M>)>> {
+            topics
+                .into_iter()
+                .map(|t| {
+                    let p = publisher(node, &t, pkg, ty, reliable(10))?;
+                    Ok((t, p))
+                })
+                .collect()
+        }
+        let wrench_type = ("geometry_msgs", "WrenchStamped");
+        let probe_type = ("sensor_msgs", "FluidPressure");
+        let wrench_topics: Vec<String> = (o.wrench_links.iter())
+            .map(|l| resolve(&format!("~/{l}/wrench")))
+            .collect();
+        let probe_topics: Vec<String> = (o.probes.iter())
+            .map(|n| resolve(&format!("~/probes/{n}/pressure")))
+            .collect();
+        for (topics, (pkg, ty)) in [(&wrench_topics, wrench_type), (&probe_topics, probe_type)] {
             topics
                 .iter()
                 .for_each(|t| reg(t, pkg, ty, true, false, 10, true));
-            topics
-        };
-        let wrench_topics = outputs(
-            o.wrench_links
-                .iter()
-                .map(|l| resolve(&format!("~/{l}/wrench")))
-                .collect(),
-            "geometry_msgs",
-            "WrenchStamped",
-        );
-        let probe_topics = outputs(
-            o.probes
-                .iter()
-                .map(|n| resolve(&format!("~/probes/{n}/pressure")))
-                .collect(),
-            "sensor_msgs",
-            "FluidPressure",
-        );
-        let wrenches = wrench_topics
-            .into_iter()
-            .map(|t| {
-                let p = publisher(
-                    &mut node,
-                    &t,
-                    "geometry_msgs",
-                    "WrenchStamped",
-                    reliable(10),
-                )?;
-                Ok((t, p))
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
-        let probes = probe_topics
-            .into_iter()
-            .map(|t| {
-                let p = publisher(&mut node, &t, "sensor_msgs", "FluidPressure", reliable(10))?;
-                Ok((t, p))
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?;
+        }
+        let wrenches = publishers(&mut node, wrench_topics, wrench_type)?;
+        let probes = publishers(&mut node, probe_topics, probe_type)?;
         // Best-effort readers match both reliable and best-effort writers.
         let js_topic = resolve("/joint_states");
         // Inputs are recorded as received; a bag replays them reliably.

@@ -17,10 +17,8 @@ use super::body::Body;
 use super::domain::Domain;
 use super::fluid::Fluid;
 use super::kernel::CubicSpline;
-use super::reduce::CHUNK;
-use super::{Real, Vect};
+use super::{reduce, Real, Vect};
 use nalgebra::{Point3, Vector3};
-use rayon::prelude::*;
 
 /// What a probe's point is fixed to.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,29 +62,18 @@ pub fn gauge_pressure<const D: usize>(
 ) -> f64 {
     let h2 = kernel.h() * kernel.h();
     let m = fluid.mass;
-    // Fixed chunks summed in index order (as `reduce::sum`): the same reading on any thread count.
+    // Deterministic sums: the same reading on any thread count.
     let (p, rho) = (&fluid.pressure, &fluid.density);
-    let parts: Vec<(f64, f64)> = fluid
-        .x
-        .par_chunks(CHUNK)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let (mut s, mut wsum) = (0.0f64, 0.0f64);
-            for (k, xf) in chunk.iter().enumerate() {
-                let i = c * CHUNK + k;
-                let d = domain.delta(x, xf);
-                let r2 = d.norm_squared();
-                if r2 < h2 {
-                    let w = kernel.w_of_r2(r2) * m / rho[i];
-                    let carried = p[i] - background + rho[i] * gravity.dot(&d);
-                    s += (w * carried) as f64;
-                    wsum += w as f64;
-                }
-            }
-            (s, wsum)
-        })
-        .collect();
-    let (sum, weight) = parts.iter().fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let [sum, weight] = reduce::sums(&fluid.x, |i, xf| {
+        let d = domain.delta(x, xf);
+        let r2 = d.norm_squared();
+        if r2 >= h2 {
+            return [0.0; 2];
+        }
+        let w = kernel.w_of_r2(r2) * m / rho[i];
+        let carried = p[i] - background + rho[i] * gravity.dot(&d);
+        [(w * carried) as f64, w as f64]
+    });
     if weight < WET_SUM as f64 {
         0.0
     } else {

@@ -468,15 +468,13 @@ impl<const D: usize> World<D> {
             return;
         }
         let t0 = Instant::now();
-        self.probe_gauge = self
-            .probes
-            .iter()
-            .map(|p| {
-                let x = to_sim::<D>(&p.position(&self.bodies.list));
-                let (k, dom, g) = (&self.kernel, &self.domain, &self.params.gravity);
-                gauge_pressure(&x, &self.fluid, k, dom, g, self.params.background_pressure)
-            })
-            .collect();
+        let (k, dom, g) = (&self.kernel, &self.domain, &self.params.gravity);
+        let pb = self.params.background_pressure;
+        self.probe_gauge.clear();
+        self.probe_gauge.extend(self.probes.iter().map(|p| {
+            let x = to_sim::<D>(&p.position(&self.bodies.list));
+            gauge_pressure(&x, &self.fluid, k, dom, g, pb)
+        }));
         st.coupling_ms += ms(t0);
     }
 
