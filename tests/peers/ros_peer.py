@@ -239,7 +239,7 @@ def main():
     # 1. Outputs arrive and decode.
     deadline = time.time() + 30
     while time.time() < deadline and not (
-        state["clouds"] and state["wrenches"] and state["probe"] and "upper_arm" in state["tf"] and len(state["clock"]) > 5
+        state["clouds"] and state["wrenches"] and len(state["probe"]) >= 50 and "upper_arm" in state["tf"] and len(state["clock"]) > 5
         and state["solid"] is not None and state["static"] is not None and state["urdf"] is not None
     ):
         pump(0.2, sim=False)
@@ -281,10 +281,12 @@ def main():
     check(off is not None and abs(off.x - 0.075) < 1e-9 and abs(off.z + 0.015) < 1e-9,
           "probe_forearm sits at (0.075, 0, -0.015) in the forearm frame")
     p = state["probe"][-1]
-    gauge = p.fluid_pressure - 101325.0
     check(p.header.frame_id == "probe_floor" and p.variance == 0.0, f"probe frame_id '{p.header.frame_id}'")
-    # The floor under 0.3 m of water: rho0 g d = 2943 Pa, give or take the arm's waves.
-    check(2000.0 < gauge < 4000.0, f"floor probe reads {p.fluid_pressure:.1f} Pa absolute (gauge {gauge:.1f})")
+    # The floor under 0.3 m of water: rho0 g d = 2943 Pa. Single readings swing by about 1000 Pa
+    # with the arm's pressure waves, so the check is on the mean of the last (up to 50) readings.
+    gauges = [m.fluid_pressure - 101325.0 for m in state["probe"]]
+    gauge = sum(gauges) / len(gauges)
+    check(2000.0 < gauge < 4000.0, f"floor probe's mean gauge over {len(gauges)} readings {gauge:.1f} Pa")
     w = state["wrenches"][-1]
     check(w.header.frame_id == "upper_arm", f"wrench frame_id '{w.header.frame_id}'")
     vals = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z, w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z]
