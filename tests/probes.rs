@@ -217,9 +217,9 @@ fn lobovsky2d_matches_lobovsky_2014() {
     assert!(failed.is_empty(), "{failed:#?}");
 }
 
-/// The test criterion on `towed_body3d`'s drag (goal 0.05, a benchmark).
+/// The test criterion on `towed_body3d`'s drag (goal 0.05, a benchmark), as the case is
+/// configured: particle shifting on (C = 0.02; without it 0.089).
 #[test]
-#[ignore = "misses: wrench_noise 0.089 against 0.08 (measured 2026-12-22, config as it is; η 0.001 makes it 0.124, DFSPH 0.099; a ringing at 50-67 Hz whatever η, cause not found)"]
 fn towed_body3d_wrench_noise_is_at_most_0_08() {
     let mut out = run_case("towed_body3d", RunOptions::default(), 2).expect("no guard trip");
     out.remove("probes");

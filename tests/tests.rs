@@ -22,6 +22,7 @@ mod render;
 mod robot;
 mod robot_scenes;
 mod ros_package;
+mod shifting;
 mod state_hashes;
 mod sweep;
 mod thin_bodies;

@@ -14,8 +14,10 @@ stability:
     dt: [0.0005, 0.001, 0.002, 0.004, 0.008]
     # Spacings 0.02, 0.01, 0.00667, 0.005, 0.00333 m: the plate 0.5, 1, 1.5, 2 and 3 r0 thick.
     particles: [240, 936, 2160, 3840, 8640]
+    # Without the case's particle shifting: the map is the pressure methods'.
     set:
       dim: 2
+      fluid.shifting: 0
       bodies.0.pose.xyz: [0.1, 0, 0.12]
       bodies.0.velocity: [1.0, 0, 0]
     variants:

@@ -100,6 +100,7 @@ pub fn build_dim<const D: usize>(scene: &Scene, file: &str) -> Result<World<D>, 
         rest_density: scene.fluid.rest_density as Real,
         viscosity: scene.fluid.viscosity as Real,
         xsph: scene.fluid.xsph as Real,
+        shifting: scene.fluid.shifting as Real,
         method: scene.solver.method,
         solve: SolveParams {
             eta: scene.solver.eta as Real,

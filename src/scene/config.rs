@@ -4,6 +4,7 @@
 use crate::sim::bodies::ContactParams;
 use crate::sim::pressure::Method;
 use crate::sim::shape_matching::MsmParams;
+use crate::sim::shifting;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -161,6 +162,9 @@ pub struct FluidSection {
     /// XSPH ε, dimensionless (0 = off).
     #[serde(default)]
     pub xsph: f64,
+    /// Particle shifting coefficient C, dimensionless: δr = −C h² ∇C (`sim::shifting`; 0 = off).
+    #[serde(default)]
+    pub shifting: f64,
 }
 
 /// Absent keys take [`SolverSection::default`].
@@ -549,6 +553,12 @@ impl Scene {
         }
         if !(0.0..1.0).contains(&self.fluid.xsph) {
             return e("fluid.xsph", "must lie in [0, 1)");
+        }
+        if !(0.0..=shifting::MAX_COEFFICIENT as f64).contains(&self.fluid.shifting) {
+            return e(
+                "fluid.shifting",
+                "must lie in [0, 0.025]: above, the shift outruns its stability limit",
+            );
         }
         if !(self.solver.eta > 0.0 && self.solver.eta < 1.0) {
             return e(

@@ -25,6 +25,7 @@ pub mod reduce;
 pub mod rig;
 pub mod sampling;
 pub mod shape_matching;
+pub mod shifting;
 pub mod stats;
 pub mod timestep;
 pub mod turbulence;

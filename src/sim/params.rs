@@ -19,6 +19,8 @@ pub struct WorldParams<const D: usize> {
     pub viscosity: Real,
     /// XSPH ε (0 = off).
     pub xsph: Real,
+    /// Particle shifting coefficient C (`shifting`; 0 = off).
+    pub shifting: Real,
     pub method: Method,
     /// Convergence of the iterative solvers (PCISPH, DFSPH).
     pub solve: SolveParams,

@@ -19,6 +19,7 @@ use super::pressure::pcisph::lattice_w_sum;
 use super::pressure::solver::PressureSolver;
 use super::pressure::Method;
 use super::probes::{gauge_pressure, Probe};
+use super::shifting;
 use super::stats::StepStats;
 use super::timestep::{cfl_dt, GuardError};
 use super::turbulence::{StepContext, Turbulence};
@@ -71,6 +72,9 @@ pub struct World<const D: usize> {
     pairs: Pairs<D>,
     /// The kernel gradient correction's matrices and relaxation shifts.
     correction: GradientCorrection<D>,
+    /// The step's particle shifts (`fluid.shifting`), the correction's relaxation added; empty
+    /// when the scene does not shift.
+    shifts: Vec<Vect<D>>,
     forces: NonPressureForces,
     /// The moving solids' prediction over the step, which the pressure solve couples to.
     solids: CoupledSolids<D>,
@@ -154,6 +158,7 @@ impl<const D: usize> World<D> {
             solid_force: Vect::zeros(),
             pairs,
             correction: GradientCorrection::default(),
+            shifts: Vec::new(),
             forces: NonPressureForces::default(),
             solids: CoupledSolids::default(),
             uv_step: Vec::new(),
@@ -289,6 +294,7 @@ impl<const D: usize> World<D> {
         self.place_bodies(dt, &mut st);
         self.find_neighbours(&mut st);
         self.correct_kernel_gradients(&mut st);
+        self.shift_particles(&mut st);
         self.non_pressure_forces(dt, &mut st);
         self.solve_pressure(dt, &mut st);
         self.reactions_and_wrenches(dt, &mut st);
@@ -406,12 +412,12 @@ impl<const D: usize> World<D> {
             self.uv_step.extend_from_slice(turb.uv());
             self.uv_step.resize(self.fluid.len(), Vect::zeros());
         }
-        let corrected = self.params.gradient_correction;
-        let (b, shifts) = if corrected {
-            (self.correction.matrices(), self.correction.shifts())
+        let b = if self.params.gradient_correction {
+            self.correction.matrices()
         } else {
-            (&[][..], &[][..])
+            &[][..]
         };
+        let shifts = step_shifts(&self.params, &self.shifts, &self.correction);
         let nb = self.pairs.view(&self.kernel, &self.domain, &self.walls, b);
         let report = self.pressure.solve(
             &nb,
@@ -527,12 +533,13 @@ impl<const D: usize> World<D> {
         } else {
             1.0
         };
+        // The shifts, as the pressure solve predicted them.
+        let shifts = step_shifts(&self.params, &self.shifts, &self.correction);
         let f = &mut self.fluid;
         let domain = &self.domain;
-        if self.params.gradient_correction {
-            // The relaxation, as the pressure solve predicted it.
+        if !shifts.is_empty() {
             f.x.par_iter_mut()
-                .zip(self.correction.shifts().par_iter())
+                .zip(shifts.par_iter())
                 .for_each(|(x, s)| *x += s);
         }
         match &mut self.turbulence {
@@ -586,6 +593,37 @@ impl<const D: usize> World<D> {
         st.max_speed = vmax2.sqrt() as Real;
         st.integrate_ms = ms(t0);
         finite && vmax2.is_finite()
+    }
+
+    /// Particle shifting (`fluid.shifting`), when the scene asks for it, at the step's
+    /// positions: the pressure solve predicts with the shifts and the update applies them.
+    /// Timed with the forces.
+    fn shift_particles(&mut self, st: &mut StepStats) {
+        if self.params.shifting <= 0.0 {
+            return;
+        }
+        let t0 = Instant::now();
+        let nb = self
+            .pairs
+            .view(&self.kernel, &self.domain, &self.walls, &[]);
+        let f = &self.fluid;
+        let consts = (f.mass, f.rest_density, self.params.spacing);
+        shifting::shifts(
+            &nb,
+            &f.x,
+            &f.density,
+            consts,
+            self.params.shifting,
+            &mut self.shifts,
+        );
+        if self.params.gradient_correction {
+            let r = self.correction.shifts();
+            self.shifts
+                .par_iter_mut()
+                .zip(r.par_iter())
+                .for_each(|(s, r)| *s += r);
+        }
+        st.forces_ms += ms(t0);
     }
 
     /// Bodies move over the step under the fluid's wrench, gravity and contact. Timed as
@@ -692,4 +730,20 @@ impl<const D: usize> World<D> {
 
 fn ms(t0: Instant) -> f64 {
     t0.elapsed().as_secs_f64() * 1e3
+}
+
+/// The shifts a step's solve predicts with and its update applies: particle shifting's (the
+/// correction's relaxation added), else the correction's relaxation, else none.
+fn step_shifts<'a, const D: usize>(
+    params: &WorldParams<D>,
+    shifts: &'a [Vect<D>],
+    correction: &'a GradientCorrection<D>,
+) -> &'a [Vect<D>] {
+    if params.shifting > 0.0 {
+        shifts
+    } else if params.gradient_correction {
+        correction.shifts()
+    } else {
+        &[]
+    }
 }
