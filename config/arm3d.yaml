@@ -1,7 +1,9 @@
 # The default scene's two-link paddle arm (urdf/two_link_arm.urdf), blade included, in a 3D tank:
 # 1.0 × 0.4 × 0.6 m with 0.3 m of water, the arm's base above the water at the tank's centre line,
 # the shoulder sweeping it through the water at 0.5 Hz from rest. Spacing 0.015 (about 36k fluid
-# particles). The robot case of `fluid_bench` in 3D.
+# particles). The robot case of `fluid_bench` in 3D. DFSPH, not the paper's PCISPH: on 2 cores it
+# needs 2.1 density iterations a step against PCISPH's 5.3, at half the mean compression, and the
+# step is 11% faster (docs/benchmarks.md).
 dim: 3
 fluid:
   spacing: 0.015
@@ -9,7 +11,7 @@ fluid:
   viscosity: 0.01
   xsph: 0.02
 solver:
-  method: pcisph
+  method: dfsph
   eta: 0.002
   min_iterations: 2
   warm_start: 0.5

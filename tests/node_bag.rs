@@ -505,11 +505,12 @@ fn bag_unwritable_or_existing_path_is_a_clear_error() {
 /// runs to its end and exits 0, and after space is freed `bag recover` gives back every message
 /// the node had logged as written.
 ///
-/// The bag is flushed once per wall second, so whether the disk fills mid-run or only at the
-/// final flush depends on the machine's speed. 1.2 s of this scene is a 2.7 MB bag: the first
-/// flush fits in 1 MB and the disk fills before the last one on any machine that needs more than
-/// 2.7 s of wall time for it (a 2-core VM needs about 6 s). With 0.6 s (1.3 MB) a fast CI run
-/// flushed 0.98 MB and filled the disk only when finishing, so no "goes on" warning.
+/// The bag is flushed once per wall second, so whether a flush comes before the disk fills
+/// depends on the machine's speed. 1.2 s of this scene is a 2.7 MB bag. The run is paced at a
+/// quarter of real time, so the first flush comes at most 0.25 s into the run (0.56 MB, inside
+/// the 1 MB) on any machine, and the disk fills before the end. Unpaced, a 2-core VM runs the
+/// scene at 0.64 of real time and fills the disk before its first flush; with 0.6 s (1.3 MB) a
+/// fast CI run flushed 0.98 MB and filled the disk only when finishing, so no "goes on" warning.
 #[test]
 fn bag_full_disk_is_a_warning_and_loses_nothing_flushed() {
     if !enter(
@@ -539,7 +540,7 @@ cp -r "$d/mnt/bag" "$d/bag"
     let args = ros_args(&[
         "cloud_rate:=30.0".into(),
         "duration:=1.2".into(),
-        "real_time_factor:=0.0".into(),
+        "real_time_factor:=0.25".into(),
     ]);
     let out = Command::new("unshare")
         .args(["-m", "bash", "-c", SCRIPT, "bash"])

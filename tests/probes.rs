@@ -148,7 +148,7 @@ fn by_probe(out: &Map<String, Value>, key: &str, probe: &str) -> f64 {
 
 /// The criteria for `lobovsky2d`, every failure listed.
 #[test]
-#[ignore = "misses: plateau +60% at 3 mm, +38% at 30 mm, -19% at 80 mm (tolerance 15%); impulse +52% at 3 mm (20%); 30 mm peak +60% (35%), and +49% more at half the step (15%). Measured 2026-12-22, DFSPH, r0 = H/60; the shift, the arrivals and the 80 mm maximum pass"]
+#[ignore = "misses: plateau +68% at 3 mm, +40% at 30 mm, -19% at 80 mm (tolerance 15%); impulse +39% at 3 mm (20%); 30 mm peak +67% (35%). Measured 2026-12-24, DFSPH, r0 = H/60; the shift, the arrivals, the 30 mm impulse, the 80 mm maximum and the peak at half the step (+7.9%) pass"]
 fn lobovsky2d_matches_lobovsky_2014() {
     let out = run_case("lobovsky2d", RunOptions::default(), 2).expect("no guard trip");
     let dt = out["dt"].as_f64().unwrap();

@@ -3,6 +3,7 @@
 //! Empty while no body moves: the solve then predicts the fluid against the walls where they are.
 
 use super::super::bodies::Bodies;
+use super::super::body::BodyKind;
 use super::super::boundary::Boundary;
 use super::super::{Real, Vect};
 use super::deformable_coupling::Movable;
@@ -21,6 +22,9 @@ pub struct CoupledSolids<const D: usize> {
     /// Released dynamic rigid bodies, which PCISPH moves with its pressure (see
     /// `rigid_coupling`).
     pub rigid: Vec<RigidMover<D>>,
+    /// The scene has a dynamic or shape-matched body (held or released): solids that answer
+    /// the pressure within the solve.
+    pub responsive: bool,
 }
 
 impl<const D: usize> CoupledSolids<D> {
@@ -42,12 +46,14 @@ impl<const D: usize> CoupledSolids<D> {
             .for_each(|(b, y)| *y = x[b] + v[b] * dt);
         bodies.deformable_predictions(walls, gravity, dt as f64, depth, &mut self.movable);
         bodies.rigid_predictions(gravity, t, dt as f64, depth, &mut self.rigid);
+        self.responsive = bodies.list.iter().any(|b| b.kind != BodyKind::Kinematic);
     }
 
-    /// No body moves this step.
+    /// No body moves this step (every body is kinematic and still).
     pub fn clear(&mut self) {
         self.x_pred.clear();
         self.movable.clear();
         self.rigid.clear();
+        self.responsive = false;
     }
 }

@@ -12,8 +12,9 @@
 //! - The density predicted from velocities, ρ*_i = ρ_i + Δt Σ_j m (v*_i − v*_j)·∇W_ij + Δt Σ_b
 //!   Ψ_b (v*_i − v_b)·∇W_ib, takes v_b from where the solids end the step (a moving body, a
 //!   shape-matched particle or a released rigid body under the iteration's pressure).
-//! - Pressure is clamped at 0 (no tension), the error is not: a warm start that is too high can
-//!   come down within the solve.
+//! - Pressure is clamped at 0 (no tension). The density solve only raises pressure, except
+//!   where its start took the hydrostatic column: there a particle expanding by more than η
+//!   comes down, no lower than its start without the column.
 //! - The divergence solve's wall pressure carries no hydrostatic term: its pressure balances
 //!   no gravity.
 //! - The convergence test comes before each correction, so the pressure the solve returns is the
@@ -43,6 +44,9 @@ pub struct Dfsph<const D: usize> {
     change: Vec<Real>,
     /// The density solve's pressure (the background pressure included), Pa.
     density_p: Vec<Real>,
+    /// The lowest pressure the density solve may take: the warm start without the hydrostatic
+    /// guess.
+    floor: Vec<Real>,
     /// The divergence solve's acceleration and wall pressure.
     divergence_accel: Vec<Vect<D>>,
     divergence_wall_p: Vec<Real>,
@@ -74,7 +78,29 @@ pub struct Dfsph<const D: usize> {
 ///   against PCISPH's 11.3).
 ///
 /// The divergence pressure answers the step's own flow: half, as SPlisHSPlasH's.
+///
+/// The other 0.4 of the density solve's start is the hydrostatic column at the step's positions
+/// ([`crate::sim::initial_pressure::hydrostatic_into`]), at most `HYDROSTATIC_CAP` times the
+/// last pressure. Carried whole, the last pressure's errors in its smooth modes change the
+/// density too little for the stopping rule to see and build up; the column is recomputed every
+/// step, so nothing builds up, and in calm water it is nearly the answer. Where it is too high
+/// (a free face just released) the solve may lower the pressure of a particle expanding by
+/// more than η, down to the warm start without the column. Measured (η 0.1%), with the column
+/// and without it: `hydrostatic2d` 3.0 (its minimum) and 24.4 iterations a step, bins 0.015 and
+/// 0.013; `hydrostatic3d` 3.0 and 19.5, bins 0.008 and 0.034; `dambreak2d` 3.02 and 4.85, front
+/// error 0.066 and 0.068. Without the lowering the released column stands (front error 0.63);
+/// lowering on any expansion lets the settled tank's noise take the column off again (bins
+/// 0.08).
+///
+/// The caller gives no column in a scene with solids that answer the pressure within the solve
+/// (dynamic rigid and shape-matched bodies, from the start, held or not): there the lowering makes body and fluid trade pressure from iteration to iteration.
+/// Measured on the landing box of `heavy_box_lands`: with the column it shook at up to 87 mm/s
+/// after landing at 14.8 iterations a step; at a tenth of the lowering rate it rested, but the
+/// dam break's front then came 14% late; lowering only where the expansion is large, only in
+/// the first iteration, or only far from the box did not meet both, and the column during the
+/// settling alone, before the box's release, left it above 5 mm/s at t = 0.999 s.
 const DENSITY_WARM_START: Real = 0.6;
+const HYDROSTATIC_CAP: Real = 1.5;
 const DIVERGENCE_WARM_START: Real = 0.5;
 const RELAXATION: Real = 0.5;
 
@@ -111,6 +137,8 @@ impl<const D: usize> Dfsph<D> {
         rigid: &[RigidMover<D>],
         shifts: &[Vect<D>],
         uv: &[Vect<D>],
+        // The hydrostatic column at the step's positions (empty: none).
+        hydrostatic: &[Real],
     ) -> SolveReport {
         let n = fluid.len();
         let (mass, rho0) = (fluid.mass, fluid.rest_density);
@@ -145,23 +173,37 @@ impl<const D: usize> Dfsph<D> {
         let consts = (mass, rho0, dt);
         move_rigid_with_pressure(nb, &fluid.x, None, consts, rigid, walls_pred);
 
-        // The density solve starts from its own part of the last step's pressure.
+        // The density solve starts from its own part of the last step's pressure, the rest of
+        // its start from the hydrostatic column (never above HYDROSTATIC_CAP times the last
+        // pressure, so a cavity's particles do not take the weight of the water over it), where
+        // the caller gives it (see `DENSITY_WARM_START`).
         let pb = background_pressure;
         let warm = !self.last_failed;
+        let column = hydrostatic;
         self.density_p.resize(n, pb);
         {
-            let (p, pv, dp) = (
+            self.floor.resize(n, pb);
+            let (p, pv, dp, fl) = (
                 &fluid.pressure,
                 &fluid.divergence_pressure,
                 &mut self.density_p,
+                &mut self.floor,
             );
-            dp.par_iter_mut().enumerate().for_each(|(i, q)| {
-                *q = if warm {
-                    pb + ((p[i] - pv[i]).max(0.0) - pb) * DENSITY_WARM_START
-                } else {
-                    pb
-                }
-            });
+            dp.par_iter_mut()
+                .zip(fl.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (q, fl))| {
+                    if !warm {
+                        (*q, *fl) = (pb, pb);
+                        return;
+                    }
+                    let last = (p[i] - pv[i]).max(0.0) - pb;
+                    let guess = column
+                        .get(i)
+                        .map_or(0.0, |h| (h - pb).min(HYDROSTATIC_CAP * last.max(0.0)));
+                    *fl = pb + last * DENSITY_WARM_START;
+                    *q = *fl + guess * (1.0 - DENSITY_WARM_START);
+                });
         }
 
         // The divergence solve: the velocities as they are (with u^v, which moves the
@@ -190,11 +232,24 @@ impl<const D: usize> Dfsph<D> {
                 break;
             }
             let (k, inv_dt2) = (&self.stiffness, RELAXATION / (dt * dt));
+            let fl = &self.floor;
+            let lowers = !column.is_empty();
+            let band = params.eta * rho0;
             self.density_p
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(1024)
-                .for_each(|(i, p)| *p += k[i] * inv_dt2 * (rho[i] + change[i] - rho0).max(0.0));
+                .for_each(|(i, p)| {
+                    let e = rho[i] + change[i] - rho0;
+                    if lowers {
+                        // Expanding by more than η: the guess was too high here (a free
+                        // face just released); come down towards the warm start, no lower.
+                        let e = if e >= 0.0 { e } else { (e + band).min(0.0) };
+                        *p = (*p + k[i] * inv_dt2 * e).max(fl[i]);
+                    } else {
+                        *p += k[i] * inv_dt2 * e.max(0.0);
+                    }
+                });
             self.apply_density_pressure(nb, fluid, p_wall, consts, movable, rigid, walls_pred);
             corrections += 1;
         }

@@ -3,6 +3,7 @@
 //! the match in [`PressureSolver::solve`] (and its scratch one more field).
 
 use super::super::fluid::Fluid;
+use super::super::initial_pressure::{hydrostatic_into, Columns};
 use super::super::kernel::CubicSpline;
 use super::super::neighbourhood::Neighbourhood;
 use super::super::params::WorldParams;
@@ -18,6 +19,9 @@ pub struct PressureSolver<const D: usize> {
     /// Wall pressure of the current solve (kept apart from the walls so the solver can write it
     /// while reading them).
     wall_pressure: Vec<Real>,
+    /// The hydrostatic column at the step's positions, the warm start's guess.
+    columns: Columns,
+    hydrostatic: Vec<Real>,
 }
 
 impl<const D: usize> PressureSolver<D> {
@@ -26,6 +30,8 @@ impl<const D: usize> PressureSolver<D> {
             pcisph: Pcisph::new(kernel, spacing),
             dfsph: Dfsph::new(kernel, spacing),
             wall_pressure: Vec::new(),
+            columns: Columns::default(),
+            hydrostatic: Vec::new(),
         }
     }
 
@@ -45,6 +51,23 @@ impl<const D: usize> PressureSolver<D> {
         uv: &[Vect<D>],
     ) -> SolveReport {
         self.wall_pressure.resize(nb.walls.len(), 0.0);
+        // DFSPH's warm start takes part of its start from the hydrostatic column: none where
+        // gravity is not along z, or in a scene with solids that answer the pressure within the
+        // solve (see `dfsph::DENSITY_WARM_START`).
+        let column = params.method == Method::Dfsph
+            && !solids.responsive
+            && hydrostatic_into(
+                &fluid.x,
+                &params.gravity,
+                params.rest_density,
+                params.spacing,
+                params.background_pressure,
+                &mut self.columns,
+                &mut self.hydrostatic,
+            );
+        if !column {
+            self.hydrostatic.clear();
+        }
         match params.method {
             Method::Pcisph => self.pcisph.solve(
                 nb,
@@ -71,6 +94,7 @@ impl<const D: usize> PressureSolver<D> {
                 &solids.rigid,
                 shifts,
                 uv,
+                &self.hydrostatic,
             ),
             Method::Wcsph => {
                 wcsph::solve(
