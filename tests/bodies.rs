@@ -483,11 +483,18 @@ bodies:
 }
 
 /// A dynamic box in a 2D tank sinks, lands and comes to rest on the floor: no guard trip, no
-/// body particle through the floor, the bottom within r0 of it, and at rest: with `window`, the
-/// issue's criterion, below 5 mm/s over the last 0.2 s of the run; without, below 1 cm/s at the
-/// end. `half`: the box's half height, m.
-fn box_lands(name: &str, yaml: &str, method: &str, half: f64, until: f64, window: bool) {
-    let mut w = world_from(name, yaml, &[set("solver.method", method)]);
+/// body particle through the floor, no fluid particle out of the tank, the bottom within r0 of
+/// the floor, and at rest by the issue's criterion, below 5 mm/s over the last 0.2 s. `half`: the box's half height, m. The solves start from the hydrostatic column
+/// (`solver.hydrostatic_start`), as a scene with a body resting on the floor should: from their
+/// default starts PCISPH rocks the dense box at 5–14 mm/s and trips the guard as the heavy box
+/// lands, and DFSPH rocks the dense box at 5–22 mm/s and takes its 100-iteration limit every
+/// step of the heavy box's run.
+fn box_lands(name: &str, yaml: &str, method: &str, half: f64, until: f64) {
+    let overrides = [
+        set("solver.method", method),
+        set("solver.hydrostatic_start", "true"),
+    ];
+    let mut w = world_from(name, yaml, &overrides);
     let AnyWorld::D2(w) = &mut w else {
         unreachable!()
     };
@@ -515,6 +522,15 @@ fn box_lands(name: &str, yaml: &str, method: &str, half: f64, until: f64, window
         "{name}, {method}: bottom {bottom:.5} m, lowest particle {lowest:.5} m, speed {:.4} m/s, last above 5 mm/s at t = {last_moving:.3} s",
         b.velocity.norm()
     );
+    // Past the wall's first layer of particles: through the wall, not pressed against it.
+    let (lo, hi, m) = (w.domain.lo, w.domain.hi, w.params.spacing / 2.0);
+    let out = w
+        .fluid
+        .x
+        .iter()
+        .filter(|x| (0..2).any(|k| x[k] < lo[k] - m || x[k] > hi[k] + m))
+        .count();
+    assert_eq!(out, 0, "{name}, {method}: fluid particles out of the tank");
     // The outermost layer is r0/2 inside the surface: a particle below 0 is through the floor.
     assert!(
         lowest > 0.0,
@@ -524,26 +540,18 @@ fn box_lands(name: &str, yaml: &str, method: &str, half: f64, until: f64, window
         bottom.abs() < r0,
         "{name}, {method}: box bottom at {bottom} m, not on the floor"
     );
-    if window {
-        assert!(
-            last_moving <= until - 0.2,
-            "{name}, {method}: above 5 mm/s at t = {last_moving:.3} s, within the last 0.2 s (speed now {:.4} m/s)",
-            b.velocity.norm()
-        );
-    } else {
-        assert!(
-            b.velocity.norm() < 0.01,
-            "{name}, {method}: box still moving at {:?}",
-            b.velocity
-        );
-    }
+    assert!(
+        last_moving <= until - 0.2,
+        "{name}, {method}: above 5 mm/s at t = {last_moving:.3} s, within the last 0.2 s (speed now {:.4} m/s)",
+        b.velocity.norm()
+    );
 }
 
 /// A 2500 kg/m³ box released in a 2D tank at the default CFL 0.4, with every pressure method
 /// but WCSPH. The water squeezed out from under it runs along the floor through a gap of one
-/// or two particles; the fluid is kept out of the box's geometry (`body_collision`). It does not
-/// meet the issue's rest criterion (it still rocks at 3–13 mm/s at 3.2 s), so this asserts the
-/// speed at 2 s.
+/// or two particles; the fluid is kept out of the box's geometry (`body_collision`). The issue's
+/// rest criterion: below 5 mm/s over the last 0.2 s (measured: from 1.13 s with PCISPH, 0.82 s
+/// with DFSPH).
 fn dense_box_lands(method: &str) {
     let yaml = "dim: 2
 fluid: {spacing: 0.005, viscosity: 0.01}
@@ -560,7 +568,7 @@ bodies:
     density: 2500
     release_time: 0.3
 ";
-    box_lands("sinking_box", yaml, method, 0.05, 2.0, false);
+    box_lands("sinking_box", yaml, method, 0.05, 2.0);
 }
 
 #[test]
@@ -575,10 +583,8 @@ fn dense_box_sinks_and_rests_on_the_floor_dfsph() {
 
 /// The issue's landing case: a 20 mm box of 2120 kg/m³ (20 r0 across, r0 = 1 mm) released at
 /// the free surface of a 2D tank 7.5 box widths wide and 6.5 deep (19,300 fluid particles), at
-/// CFL 0.4 with Δt at most 0.5 ms. Ignored: the tank is 130 r0 deep and neither iterative solve
-/// converges in it at η 0.1% (both run at their 100-iteration limit from the first steps);
-/// PCISPH then trips the guard as the box reaches the floor (t = 0.44 s), and DFSPH lands and
-/// rests but takes 2.5–3 min on 2 cores, so `.ci/run` runs it as its own step.
+/// CFL 0.4 with Δt at most 0.5 ms. The tank is 130 r0 deep; from the hydrostatic column both
+/// solves take a few iterations a step (about 13 s each on 2 cores).
 fn heavy_box_lands(method: &str) {
     let yaml = "dim: 2
 fluid: {spacing: 0.001, viscosity: 0.01}
@@ -595,17 +601,15 @@ bodies:
     density: 2120
     release_time: 0.1
 ";
-    box_lands("heavy_box", yaml, method, 0.01, 1.0, true);
+    box_lands("heavy_box", yaml, method, 0.01, 1.0);
 }
 
 #[test]
-#[ignore = "PCISPH trips the guard at landing in a tank 130 r0 deep; see heavy_box_lands"]
 fn heavy_box_released_at_the_surface_rests_on_the_floor_pcisph() {
     heavy_box_lands("pcisph");
 }
 
 #[test]
-#[ignore = "2.5–3 min on 2 cores, past the default run's budget: its own .ci/run step"]
 fn heavy_box_released_at_the_surface_rests_on_the_floor_dfsph() {
     heavy_box_lands("dfsph");
 }

@@ -183,6 +183,10 @@ pub struct SolverSection {
     pub max_iterations: usize,
     /// PCISPH: fraction of the last step's pressure to start from; 0 = Solenthaler & Pajarola.
     pub warm_start: f64,
+    /// PCISPH's solve and DFSPH's density solve start from the hydrostatic column at the step's
+    /// positions alone, in any scene (`warm_start` must then be 0): for deep tanks and bodies
+    /// resting on the floor.
+    pub hydrostatic_start: bool,
     /// WCSPH speed of sound, m/s; default sqrt(2|g|H/η), H the deepest fluid block, so that the
     /// Tait equation's compression at hydrostatic and falling-column pressures is about η.
     pub speed_of_sound: Option<f64>,
@@ -219,6 +223,7 @@ impl Default for SolverSection {
             min_iterations: None,
             max_iterations: 100,
             warm_start: 0.0,
+            hydrostatic_start: false,
             speed_of_sound: None,
             background_pressure: 0.0,
             gradient_correction: false,
@@ -582,6 +587,20 @@ impl Scene {
         }
         if !(0.0..=1.0).contains(&self.solver.warm_start) {
             return e("solver.warm_start", "must lie in [0, 1]");
+        }
+        if self.solver.hydrostatic_start {
+            if self.solver.method == Method::Wcsph {
+                return e(
+                    "solver.hydrostatic_start",
+                    "applies to pcisph and dfsph only",
+                );
+            }
+            if self.solver.warm_start != 0.0 {
+                return e(
+                    "solver.hydrostatic_start",
+                    "replaces solver.warm_start, which must then be 0",
+                );
+            }
         }
         if let Some(c) = self.solver.speed_of_sound {
             positive("solver.speed_of_sound", c)?;
@@ -973,6 +992,14 @@ mod tests {
         assert_eq!(e.field, "solver.eta");
         let e = error_of(&format!("{MIN}solver: {{method: sph}}\n"));
         assert_eq!(e.field, "solver.method");
+        let e = error_of(&format!(
+            "{MIN}solver: {{method: wcsph, hydrostatic_start: true}}\n"
+        ));
+        assert_eq!(e.field, "solver.hydrostatic_start");
+        let e = error_of(&format!(
+            "{MIN}solver: {{warm_start: 0.5, hydrostatic_start: true}}\n"
+        ));
+        assert_eq!(e.field, "solver.hydrostatic_start");
         let e = error_of(&MIN.replace("tank: {", "tank: {periodic: [y], "));
         assert_eq!(e.field, "tank.periodic[0]");
         let e = error_of("dim: [2\n");

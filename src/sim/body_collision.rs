@@ -104,6 +104,10 @@ pub fn keep_fluid_out<const D: usize>(
                     acc[k].1 += arm.cross(&f);
                 }
             }
+            // Out of a link lying on a tank face may mean through that face: then out along it.
+            if moved && domain.confine(x, v) {
+                out_along_face(&links, domain, x, v, 0.25 * r0, eps);
+            }
             count += usize::from(moved);
             (count, acc)
         })
@@ -181,6 +185,68 @@ fn keep_out_of<const D: usize>(
         *v -= to_sim::<D>(&(n_w * vn));
     }
     true
+}
+
+/// A particle that a link put back through a closed tank face, and that the face put back
+/// inside the link (a body resting on the floor, the film under it squeezed to nothing), leaves
+/// the link along the face: to the nearest point outside every link, searched in steps of `step`
+/// along the axes in the face's plane, within the tank. Without this it stays trapped between
+/// the two at tens of percent over rest density until the pressure throws it (measured: a
+/// 2120 kg/m³ box landing at 0.4 m/s, a particle thrown at 18 m/s from under its edge). The
+/// velocity back towards the link is taken off. Left where it is when no such point is found.
+fn out_along_face<const D: usize>(
+    links: &[Link],
+    domain: &Domain<D>,
+    x: &mut Vect<D>,
+    v: &mut Vect<D>,
+    step: f64,
+    eps: f64,
+) {
+    let inside = |p: &Vect<D>| {
+        links.iter().any(|l| {
+            let c = to_sim::<D>(&(l.end * l.centre).coords);
+            let w = (l.end * l.centre).coords + from_sim::<D>(&domain.delta(p, &c));
+            l.sdf
+                .distance(&l.end.inverse_transform_point(&Point3::from(w)))
+                < eps
+        })
+    };
+    if !inside(x) {
+        return;
+    }
+    let reach = links.iter().map(|l| 2.0 * l.radius).fold(0.0, f64::max) + step;
+    let in_tank = |p: &Vect<D>| {
+        (0..D).all(|k| domain.periodic[k] || (p[k] >= domain.lo[k] && p[k] <= domain.hi[k]))
+    };
+    // Axes along which the particle is not pinned to a closed face.
+    let free = |k: usize| domain.periodic[k] || (x[k] > domain.lo[k] && x[k] < domain.hi[k]);
+    let mut best: Option<(f64, Vect<D>, Vect<D>)> = None;
+    for k in (0..D).filter(|&k| free(k)) {
+        for sign in [-1.0, 1.0] {
+            let mut dir = Vect::<D>::zeros();
+            dir[k] = sign;
+            let mut s = step;
+            while s <= reach && best.as_ref().is_none_or(|b| s < b.0) {
+                let mut p = *x + dir * (s as super::Real);
+                if !in_tank(&p) {
+                    break;
+                }
+                if !inside(&p) {
+                    domain.wrap(&mut p);
+                    best = Some((s, p, dir));
+                    break;
+                }
+                s += step;
+            }
+        }
+    }
+    if let Some((_, p, dir)) = best {
+        *x = p;
+        let back = v.dot(&dir);
+        if back < 0.0 {
+            *v -= dir * back;
+        }
+    }
 }
 
 /// First point of the segment a → b within `eps` of the surface, by sphere tracing from `a`

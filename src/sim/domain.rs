@@ -1,4 +1,5 @@
-//! The simulated region and its periodic axes: minimum-image differences and wrapping.
+//! The simulated region and its periodic axes: minimum-image differences, wrapping, and the
+//! tank's closed faces, which no fluid particle crosses.
 
 use super::{Real, Vect};
 
@@ -68,5 +69,30 @@ impl<const D: usize> Domain<D> {
             }
         }
         crossed
+    }
+
+    /// Puts a position that has crossed a closed (non-periodic) face back onto that face, and
+    /// takes off the velocity that carries it out; returns whether it did. The tank's walls
+    /// hold the fluid by pressure alone, which a particle can beat where two solids squeeze it
+    /// (a box landing on the floor drove three particles through it, one of which then fell
+    /// freely and set the CFL step).
+    #[inline(always)]
+    pub fn confine(&self, x: &mut Vect<D>, v: &mut Vect<D>) -> bool {
+        let mut moved = false;
+        for k in 0..D {
+            if self.periodic[k] {
+                continue;
+            }
+            if x[k] < self.lo[k] {
+                x[k] = self.lo[k];
+                v[k] = v[k].max(0.0);
+                moved = true;
+            } else if x[k] > self.hi[k] {
+                x[k] = self.hi[k];
+                v[k] = v[k].min(0.0);
+                moved = true;
+            }
+        }
+        moved
     }
 }

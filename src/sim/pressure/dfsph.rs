@@ -99,6 +99,11 @@ pub struct Dfsph<const D: usize> {
 /// dam break's front then came 14% late; lowering only where the expansion is large, only in
 /// the first iteration, or only far from the box did not meet both, and the column during the
 /// settling alone, before the box's release, left it above 5 mm/s at t = 0.999 s.
+///
+/// With `solver.hydrostatic_start` the density solve starts from the column alone, uncapped,
+/// in any scene, with the lowering down to p_b: there the same box rested from 0.49 s at 2–10
+/// iterations a step, and a 2500 kg/m³ box on the floor from 0.82 s (0.6 of the last pressure
+/// with the uncapped column still rocked it at 10 mm/s).
 const DENSITY_WARM_START: Real = 0.6;
 const HYDROSTATIC_CAP: Real = 1.5;
 const DIVERGENCE_WARM_START: Real = 0.5;
@@ -178,7 +183,11 @@ impl<const D: usize> Dfsph<D> {
         // pressure, so a cavity's particles do not take the weight of the water over it), where
         // the caller gives it (see `DENSITY_WARM_START`).
         let pb = background_pressure;
-        let warm = !self.last_failed;
+        // `hydrostatic_start`: the column alone, so nothing carried and a failed solve costs
+        // the next one nothing.
+        let alone = params.hydrostatic_start && !hydrostatic.is_empty();
+        let warm = !self.last_failed || alone;
+        let carried = if alone { 0.0 } else { DENSITY_WARM_START };
         let column = hydrostatic;
         self.density_p.resize(n, pb);
         {
@@ -198,11 +207,15 @@ impl<const D: usize> Dfsph<D> {
                         return;
                     }
                     let last = (p[i] - pv[i]).max(0.0) - pb;
-                    let guess = column
-                        .get(i)
-                        .map_or(0.0, |h| (h - pb).min(HYDROSTATIC_CAP * last.max(0.0)));
-                    *fl = pb + last * DENSITY_WARM_START;
-                    *q = *fl + guess * (1.0 - DENSITY_WARM_START);
+                    let guess = column.get(i).map_or(0.0, |h| {
+                        if alone {
+                            h - pb
+                        } else {
+                            (h - pb).min(HYDROSTATIC_CAP * last.max(0.0))
+                        }
+                    });
+                    *fl = pb + last * carried;
+                    *q = *fl + guess * (1.0 - carried);
                 });
         }
 

@@ -11,6 +11,7 @@ pub mod rigid_coupling;
 pub mod solver;
 pub mod wcsph;
 
+use super::fluid::Fluid;
 use super::neighbourhood::Neighbourhood;
 use super::{Real, Vect};
 use rayon::prelude::*;
@@ -129,6 +130,20 @@ pub fn pressure_accelerations<const D: usize>(
             }
             *ai = -(a * mass + ab) * inv_rho02;
         });
+}
+
+/// The fluid's pressure as it stands, extrapolated to the walls (`p_wall`) and turned into its
+/// acceleration (`fluid.pressure_accel`).
+pub fn apply_pressure<const D: usize>(
+    nb: &Neighbourhood<D>,
+    fluid: &mut Fluid<D>,
+    p_wall: &mut [Real],
+    packed: &mut Vec<[Real; 4]>,
+) {
+    wall_pressure(nb, &fluid.pressure, p_wall);
+    let (mass, rho0) = (fluid.mass, fluid.rest_density);
+    let (x, p, out) = (&fluid.x, &fluid.pressure, &mut fluid.pressure_accel);
+    pressure_accelerations(nb, x, p, p_wall, mass, rho0, packed, out);
 }
 
 /// Wall pressure from the fluid pressure `p` (see `boundary::WallPressureTerms`).

@@ -9,7 +9,7 @@ use super::super::neighbourhood::Neighbourhood;
 use super::super::{reduce, Real, Vect};
 use super::deformable_coupling::{move_with_pressure, Movable};
 use super::rigid_coupling::{move_rigid_with_pressure, RigidMover};
-use super::{pressure_accelerations, wall_pressure};
+use super::{apply_pressure, wall_pressure};
 use rayon::prelude::*;
 
 /// Convergence settings of the iterative solvers (PCISPH, DFSPH).
@@ -24,6 +24,8 @@ pub struct SolveParams {
     pub max_iterations: usize,
     /// PCISPH: fraction of the last step's pressure to start from (0 = the published algorithm).
     pub warm_start: Real,
+    /// PCISPH and DFSPH's density solve: start from the hydrostatic column alone.
+    pub hydrostatic_start: bool,
 }
 
 /// Per-particle scratch of the solver (kept apart from the step logic, reused every step).
@@ -93,6 +95,7 @@ impl<const D: usize> Pcisph<D> {
         rigid: &[RigidMover<D>],
         shifts: &[Vect<D>],
         uv: &[Vect<D>],
+        hydrostatic: &[Real],
     ) -> SolveReport {
         let n = fluid.len();
         self.x_pred.resize(n, Vect::zeros());
@@ -110,13 +113,23 @@ impl<const D: usize> Pcisph<D> {
         // solve starts from: p = p_b + Σ δ ρ_err, clamped at 0, so tension down to −p_b relative
         // to it is carried (a wake behind a body in a fluid with no free surface) instead of
         // opening voids, while every pair force stays repulsive (no tensile instability).
+        // `hydrostatic` (empty: none) is the column p_b + ρ0|g|d at the step's positions, d the
+        // depth below the top of the particle's own column: a start that carries nothing from
+        // step to step, so no mode can grow, and leaves the iterations only the flow's own
+        // pressure (measured: a 2120 kg/m³ box landing in a tank 130 r0 deep took 3–17
+        // iterations a step instead of the limit of 100, and a 2500 kg/m³ box on the floor
+        // rested from 1.13 s instead of rocking at 5–14 mm/s). Not capped by the last pressure
+        // as DFSPH's is: PCISPH's iteration lowers a pressure that is too high.
         let pb = background_pressure;
         let warm = if self.last_failed {
             0.0
         } else {
             params.warm_start
         };
-        if warm == 0.0 {
+        if !hydrostatic.is_empty() {
+            fluid.pressure.copy_from_slice(hydrostatic);
+            apply_pressure(nb, fluid, p_wall, &mut self.packed);
+        } else if warm == 0.0 {
             fluid.pressure.par_iter_mut().for_each(|p| *p = pb);
             fluid
                 .pressure_accel
@@ -189,17 +202,7 @@ impl<const D: usize> Pcisph<D> {
                 .enumerate()
                 .with_min_len(1024)
                 .for_each(|(i, p)| *p = (*p + delta * (rho_pred[i] - rho0)).max(0.0));
-            wall_pressure(nb, &fluid.pressure, p_wall);
-            pressure_accelerations(
-                nb,
-                &fluid.x,
-                &fluid.pressure,
-                p_wall,
-                mass,
-                rho0,
-                &mut self.packed,
-                &mut fluid.pressure_accel,
-            );
+            apply_pressure(nb, fluid, p_wall, &mut self.packed);
             // Shape-matched particles answer this pressure within the step, as the fluid's own
             // particles do: coupled a step late, a light particle is pushed by a pressure
             // that its own motion has already relieved (measured: a 1200 kg/m³ bar at α = 0.1

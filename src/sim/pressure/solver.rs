@@ -51,11 +51,16 @@ impl<const D: usize> PressureSolver<D> {
         uv: &[Vect<D>],
     ) -> SolveReport {
         self.wall_pressure.resize(nb.walls.len(), 0.0);
-        // DFSPH's warm start takes part of its start from the hydrostatic column: none where
-        // gravity is not along z, or in a scene with solids that answer the pressure within the
-        // solve (see `dfsph::DENSITY_WARM_START`).
-        let column = params.method == Method::Dfsph
-            && !solids.responsive
+        // DFSPH's warm start takes part of its start from the hydrostatic column, but not in a
+        // scene with solids that answer the pressure within the solve (see
+        // `dfsph::DENSITY_WARM_START`) unless the scene asks for the column alone, as PCISPH
+        // starts from it where the scene asks. None where gravity is not along z.
+        let wanted = match params.method {
+            Method::Dfsph => !solids.responsive || params.solve.hydrostatic_start,
+            Method::Pcisph => params.solve.hydrostatic_start,
+            Method::Wcsph => false,
+        };
+        let column = wanted
             && hydrostatic_into(
                 &fluid.x,
                 &params.gravity,
@@ -81,6 +86,7 @@ impl<const D: usize> PressureSolver<D> {
                 &solids.rigid,
                 shifts,
                 uv,
+                &self.hydrostatic,
             ),
             Method::Dfsph => self.dfsph.solve(
                 nb,

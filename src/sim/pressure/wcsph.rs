@@ -5,7 +5,7 @@
 use super::super::fluid::Fluid;
 use super::super::neighbourhood::Neighbourhood;
 use super::super::Real;
-use super::{pressure_accelerations, wall_pressure};
+use super::apply_pressure;
 use rayon::prelude::*;
 
 pub fn solve<const D: usize>(
@@ -25,15 +25,5 @@ pub fn solve<const D: usize>(
         .for_each(|(i, p)| {
             *p = (b * ((rho[i] / rho0).powi(7) - 1.0) + background_pressure).max(0.0)
         });
-    wall_pressure(nb, &fluid.pressure, p_wall);
-    pressure_accelerations(
-        nb,
-        &fluid.x,
-        &fluid.pressure,
-        p_wall,
-        fluid.mass,
-        rho0,
-        &mut Vec::new(),
-        &mut fluid.pressure_accel,
-    );
+    apply_pressure(nb, fluid, p_wall, &mut Vec::new());
 }
