@@ -14,12 +14,14 @@ fluid:
   viscosity: 0.01
   xsph: 0.02
 # DFSPH, not the paper's PCISPH: with it this scene runs 60 s without a guard trip, where PCISPH
-# trips at t = 35.5 s, at about as many iterations a step (docs/method.md).
+# trips at t = 35.5 s (from half its last pressure) or 22.3 s (from the hydrostatic column). Its
+# density solve starts from the hydrostatic column alone: 3.4 iterations a step and 1.24 times
+# as fast as from 0.6 of its last pressure with 0.4 of the column (docs/benchmarks.md).
 solver:
   method: dfsph
   eta: 0.002
   min_iterations: 2
-  warm_start: 0.5
+  hydrostatic_start: true
   max_iterations: 100
 time:
   dt: 0.002

@@ -28,6 +28,9 @@ stability:
     case: default
     duration: 2.0
     dt: [0.0005, 0.001, 0.002, 0.004]
+    # PCISPH from half its last pressure (from the scene's hydrostatic start it trips at 22 s).
     variants:
-      - {name: PCISPH, method: pcisph}
+      - name: PCISPH
+        method: pcisph
+        set: {solver.hydrostatic_start: false, solver.warm_start: 0.5}
       - {name: DFSPH, method: dfsph}

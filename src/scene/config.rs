@@ -184,8 +184,8 @@ pub struct SolverSection {
     /// PCISPH: fraction of the last step's pressure to start from; 0 = Solenthaler & Pajarola.
     pub warm_start: f64,
     /// PCISPH's solve and DFSPH's density solve start from the hydrostatic column at the step's
-    /// positions alone, in any scene (`warm_start` must then be 0): for deep tanks and bodies
-    /// resting on the floor.
+    /// positions alone, in any scene (`warm_start` must then be 0; WCSPH has no solve to start):
+    /// for deep tanks and bodies resting on the floor.
     pub hydrostatic_start: bool,
     /// WCSPH speed of sound, m/s; default sqrt(2|g|H/η), H the deepest fluid block, so that the
     /// Tait equation's compression at hydrostatic and falling-column pressures is about η.
@@ -588,19 +588,11 @@ impl Scene {
         if !(0.0..=1.0).contains(&self.solver.warm_start) {
             return e("solver.warm_start", "must lie in [0, 1]");
         }
-        if self.solver.hydrostatic_start {
-            if self.solver.method == Method::Wcsph {
-                return e(
-                    "solver.hydrostatic_start",
-                    "applies to pcisph and dfsph only",
-                );
-            }
-            if self.solver.warm_start != 0.0 {
-                return e(
-                    "solver.hydrostatic_start",
-                    "replaces solver.warm_start, which must then be 0",
-                );
-            }
+        if self.solver.hydrostatic_start && self.solver.warm_start != 0.0 {
+            return e(
+                "solver.hydrostatic_start",
+                "replaces solver.warm_start, which must then be 0",
+            );
         }
         if let Some(c) = self.solver.speed_of_sound {
             positive("solver.speed_of_sound", c)?;
@@ -992,10 +984,6 @@ mod tests {
         assert_eq!(e.field, "solver.eta");
         let e = error_of(&format!("{MIN}solver: {{method: sph}}\n"));
         assert_eq!(e.field, "solver.method");
-        let e = error_of(&format!(
-            "{MIN}solver: {{method: wcsph, hydrostatic_start: true}}\n"
-        ));
-        assert_eq!(e.field, "solver.hydrostatic_start");
         let e = error_of(&format!(
             "{MIN}solver: {{warm_start: 0.5, hydrostatic_start: true}}\n"
         ));
